@@ -1,0 +1,8 @@
+# The hdtrack binary: app/ only wires the libraries; one file per subcommand.
+add_executable(hdtrack
+  main.cpp
+  progress.cpp
+)
+target_link_libraries(hdtrack PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
+  CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(hdtrack PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,10 @@
+# core: skeleton, mocap I/O, camera model, eigenspace, mixture, HMM,
+# hierarchical model, tracker, metrics. Depends on no other hdtrack module.
+add_library(hdtrack_core
+  src/skeleton.cpp
+  src/camera.cpp
+  src/log.cpp
+)
+target_include_directories(hdtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hdtrack_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
+target_include_directories(hdtrack_core PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -1,0 +1,28 @@
+# One GoogleTest executable per module (test_<module>_*.cpp), registered with CTest,
+# and one Google Benchmark executable, hdtrack_bench (bench/bench_*.cpp).
+include(GoogleTest)
+
+function(hdtrack_add_test_suite name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main Threads::Threads)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    HDTRACK_SHARED_DATA="${HDTRACK_SHARED_DATA}"
+    HDTRACK_BINARY="$<TARGET_FILE:hdtrack>")
+  add_dependencies(${name} hdtrack)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+hdtrack_add_test_suite(test_core
+  test_skeleton.cpp
+  test_camera.cpp
+)
+target_link_libraries(test_core PRIVATE hdtrack_core)
+
+add_executable(hdtrack_bench
+  bench/bench_main.cpp
+)
+target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
+  benchmark::benchmark Threads::Threads)
+target_include_directories(hdtrack_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(hdtrack_bench PRIVATE HDTRACK_SHARED_DATA="${HDTRACK_SHARED_DATA}")

@@ -1,0 +1,136 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "hdtrack/core/camera.h"
+#include "hdtrack/core/error.h"
+#include "test_support.h"
+
+namespace hdtrack {
+namespace {
+
+// A camera 5 m from the origin looking along +y at the walking person (z up).
+Camera SideCamera() {
+  Eigen::Matrix3d r;
+  r << 1, 0, 0,   // camera x = world x
+      0, 0, -1,   // camera y (down) = -world z
+      0, 1, 0;    // camera z (forward) = world y
+  return Camera::Pinhole(640, 480, 800, 800, 320, 240, r, Eigen::Vector3d(0, 1000, 5000));
+}
+
+TEST(Camera, PinholeProjectsKnownPoints) {
+  const Camera cam = SideCamera();
+  // World (0, 0, 1000) -> camera (0, 0, 5000)... y_cam = -1000 + 1000 = 0.
+  Eigen::Vector2d p = cam.Project({0, 0, 1000});
+  EXPECT_NEAR(p.x(), 320, 1e-9);
+  EXPECT_NEAR(p.y(), 240, 1e-9);
+  // World (500, 1000, 0): camera (500, 1000, 6000) -> (320 + 800/12, 240 + 800/6).
+  p = cam.Project({500, 1000, 0});
+  EXPECT_NEAR(p.x(), 320 + 800.0 * 500 / 6000, 1e-6);
+  EXPECT_NEAR(p.y(), 240 + 800.0 * 1000 / 6000, 1e-6);
+  EXPECT_TRUE(std::isnan(cam.Project({0, -6000, 0}).x()));  // behind the camera
+}
+
+TEST(Camera, OpenCvDistortionRoundTrips) {
+  Camera cam = SideCamera();
+  cam.distortion << -0.25, 0.08, 0.001, -0.0015, -0.01;
+  for (double u = 10; u < 640; u += 90)
+    for (double v = 10; v < 480; v += 70) {
+      const Eigen::Vector2d back = cam.Distort(cam.Undistort({u, v}));
+      EXPECT_NEAR(back.x(), u, 1e-6);
+      EXPECT_NEAR(back.y(), v, 1e-6);
+    }
+}
+
+TEST(Camera, TsaiDistortionRoundTrips) {
+  TsaiIntrinsics t;
+  t.f_mm = 8.0;
+  t.kappa1 = 2e-3;
+  t.cx = 330;
+  t.cy = 236;
+  t.sx = 1.02;
+  t.ncx = 640;
+  t.nfx = 640;
+  t.dx = t.dy = t.dpx = t.dpy = 0.0098;
+  const Camera ref = SideCamera();
+  const Camera cam = Camera::FromTsai(640, 480, t, ref.rotation, ref.translation);
+  for (double u = 0; u <= 640; u += 80)
+    for (double v = 0; v <= 480; v += 60) {
+      const Eigen::Vector2d back = cam.Distort(cam.Undistort({u, v}));
+      EXPECT_NEAR(back.x(), u, 1e-6);
+      EXPECT_NEAR(back.y(), v, 1e-6);
+    }
+  // The OpenCV approximation stays within a fraction of a pixel of Tsai's model.
+  Camera approx = cam;
+  approx.tsai.reset();
+  for (double u = 40; u <= 600; u += 80) {
+    const Eigen::Vector2d n = cam.Undistort({u, 400});
+    EXPECT_NEAR((approx.Distort(n) - cam.Distort(n)).norm(), 0, 0.05);
+  }
+}
+
+TEST(Camera, BackProjectionMeetsTheGround) {
+  const Camera cam = SideCamera();
+  const Eigen::Vector3d world(-300, 800, 0);
+  const auto hit = cam.BackProjectToPlane(cam.Project(world), 0);
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_NEAR((*hit - world).norm(), 0, 1e-6);
+  const auto high = cam.BackProjectToPlane(cam.Project({100, 200, 900}), 900);
+  ASSERT_TRUE(high.has_value());
+  EXPECT_NEAR(high->x(), 100, 1e-6);
+}
+
+TEST(Camera, YamlRoundTripIsReadableByOpenCv) {
+  test::TempDir dir;
+  TsaiIntrinsics t;
+  t.f_mm = 6.5;
+  t.kappa1 = 1e-3;
+  t.cx = 321.5;
+  t.cy = 239.25;
+  t.sx = 0.99;
+  t.ncx = t.nfx = 640;
+  t.dx = t.dy = t.dpx = t.dpy = 0.01;
+  const Camera ref = SideCamera();
+  Camera cam = Camera::FromTsai(640, 480, t, Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()) * ref.rotation,
+                                ref.translation);
+  cam.reprojection_rms_px = 0.42;
+  const std::string path = dir / "camera.yml";
+  SaveCamera(cam, path);
+  const Camera back = LoadCamera(path);
+  EXPECT_EQ(back.width, 640);
+  EXPECT_DOUBLE_EQ(back.fx, cam.fx);
+  EXPECT_DOUBLE_EQ(back.tsai->kappa1, t.kappa1);
+  EXPECT_NEAR((back.rotation - cam.rotation).norm(), 0, 1e-15);
+  EXPECT_DOUBLE_EQ(back.reprojection_rms_px, 0.42);
+  const Eigen::Vector3d x(120, 340, 910);
+  EXPECT_NEAR((back.Project(x) - cam.Project(x)).norm(), 0, 1e-9);
+
+  cv::FileStorage fs(path, cv::FileStorage::READ);
+  cv::Mat k, d;
+  fs["camera_matrix"] >> k;
+  fs["distortion_coefficients"] >> d;
+  ASSERT_EQ(k.rows, 3);
+  EXPECT_NEAR(k.at<double>(0, 0), cam.fx, 1e-9);
+  EXPECT_EQ(d.total(), 5u);
+}
+
+TEST(Camera, LoadNamesTheMissingKey) {
+  test::TempDir dir;
+  const std::string path = dir / "bad.yml";
+  {
+    cv::FileStorage fs(path, cv::FileStorage::WRITE);
+    fs << "image_width" << 640 << "image_height" << 480;
+  }
+  try {
+    LoadCamera(path);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("camera_matrix"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadCamera(dir / "absent.yml"), Error);
+}
+
+}  // namespace
+}  // namespace hdtrack

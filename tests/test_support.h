@@ -1,0 +1,54 @@
+#pragma once
+// Helpers shared by the test suites: where the shared real data is, temporary
+// folders, and running the hdtrack binary.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace hdtrack::test {
+
+// ../shared/data beside the repository, or $HDTRACK_DATA.
+inline std::filesystem::path SharedData() {
+  if (const char* env = std::getenv("HDTRACK_DATA")) return env;
+  return HDTRACK_SHARED_DATA;
+}
+
+// Skips the current test with a message when a shared-data path is absent.
+#define HDTRACK_REQUIRE_DATA(relative)                                                          \
+  do {                                                                                          \
+    if (!std::filesystem::exists(::hdtrack::test::SharedData() / (relative)))                  \
+      GTEST_SKIP() << "shared data not found: " << (::hdtrack::test::SharedData() / (relative)) \
+                   << " (set HDTRACK_DATA to the shared/data folder)";                          \
+  } while (0)
+
+// A fresh empty folder under the system temp dir, removed when the object dies.
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = "hdtrack-test-";
+    if (info) name += std::string(info->test_suite_name()) + "-" + info->name() + "-";
+    path_ = std::filesystem::temp_directory_path() / (name + std::to_string(std::rand()));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  const std::filesystem::path& path() const { return path_; }
+  std::string operator/(const std::string& leaf) const { return (path_ / leaf).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Runs the hdtrack binary with arguments (shell syntax); returns the exit code.
+// Output goes to `log` when given.
+inline int RunHdtrack(const std::string& args, const std::string& log = "") {
+  std::string cmd = std::string(HDTRACK_BINARY) + " " + args;
+  if (!log.empty()) cmd += " > '" + log + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace hdtrack::test
