@@ -16,6 +16,7 @@ endfunction()
 hdtrack_add_test_suite(test_core
   test_skeleton.cpp
   test_camera.cpp
+  test_video.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core)
 
