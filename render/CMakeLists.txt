@@ -1,5 +1,12 @@
-# Interface library until its first source lands; then: add_library(hdtrack_render <sources>)
-# with PUBLIC include dir and PUBLIC link to hdtrack_core.
-add_library(hdtrack_render INTERFACE)
-target_include_directories(hdtrack_render INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hdtrack_render INTERFACE hdtrack_core PkgConfig::OSMESA)
+# render: cone-and-sphere body, exact projected outlines, OSMesa silhouettes and
+# scoring, shaded frames and overlays.
+add_library(hdtrack_render
+  src/body_model.cpp
+  src/mesh.cpp
+  src/outline.cpp
+  src/gl.cpp
+  src/polygon_gl.cpp
+  src/silhouette.cpp
+)
+target_include_directories(hdtrack_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hdtrack_render PUBLIC hdtrack_core PRIVATE PkgConfig::OSMESA Threads::Threads)

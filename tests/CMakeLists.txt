@@ -20,8 +20,14 @@ hdtrack_add_test_suite(test_core
 )
 target_link_libraries(test_core PRIVATE hdtrack_core)
 
+hdtrack_add_test_suite(test_render
+  test_render_silhouette.cpp
+)
+target_link_libraries(test_render PRIVATE hdtrack_render)
+
 add_executable(hdtrack_bench
   bench/bench_main.cpp
+  bench/bench_render.cpp
 )
 target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   benchmark::benchmark Threads::Threads)

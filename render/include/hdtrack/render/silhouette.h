@@ -1,0 +1,98 @@
+#pragma once
+// Binary silhouettes of the cone-and-sphere body and the scoring path the tracker
+// calls (paper section 5: sum of absolute differences between the rendered figure
+// and the foreground, both binary).
+//
+// How a silhouette is made: the exact projected outline of every cone and of the
+// head sphere is computed on the CPU (outline.h: vertices on the true outline,
+// lens distortion applied to each vertex, chords within `tolerance_px`), and each
+// outline is drawn as one flat polygon by OSMesa (llvmpipe, GL 3.3 core profile,
+// one vertex buffer, many bodies per framebuffer). A pixel is on when its centre
+// is inside some polygon (GL's rasterisation rule, no anti-aliasing).
+#include <memory>
+#include <opencv2/core.hpp>
+#include <span>
+
+#include "hdtrack/core/camera.h"
+#include "hdtrack/core/pose_scorer.h"
+#include "hdtrack/render/body_model.h"
+#include "hdtrack/render/outline.h"
+
+namespace hdtrack::render {
+
+// Renders single silhouettes on the calling thread (it owns an OSMesa context):
+// the scoring geometry at any resolution, for tests, synthetic masks and overlays.
+class SilhouetteRenderer {
+ public:
+  // width, height: target size (0 = the camera's). The target covers the camera
+  // image: target pixel (i, j) is the footprint of camera pixels scaled by
+  // width / camera.width, height / camera.height.
+  SilhouetteRenderer(const Camera& camera, const BodyShape& shape, int width = 0, int height = 0,
+                     double tolerance_px = 0.1);
+  ~SilhouetteRenderer();
+  SilhouetteRenderer(const SilhouetteRenderer&) = delete;
+  SilhouetteRenderer& operator=(const SilhouetteRenderer&) = delete;
+
+  // CV_8U, 255 inside the figure, 0 outside. `mask` is reallocated only when its size differs.
+  void Render(const Pose& pose, cv::Mat& mask);
+  cv::Mat Render(const Pose& pose);
+  // The same for given geometry, or for given polygons in target coordinates
+  // (outline.h): each polygon is filled (triangulated from its centroid, so
+  // star-shaped polygons are fine).
+  void Render(const BodyGeometry& body, cv::Mat& mask);
+  void RenderOutlines(const Outlines& outlines, cv::Mat& mask);
+  const OutlineProjector& Projector() const;
+  int Width() const;
+  int Height() const;
+
+ private:
+  void Draw(const Outlines& outlines, bool star_fans, cv::Mat& mask);
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// One full-resolution silhouette (creates a context per call: use SilhouetteRenderer for many).
+cv::Mat RenderSilhouette(const Camera& camera, const BodyShape& shape, const Pose& pose);
+
+// Camera-resolution 0/255 mask -> scoring resolution: area-average (cv::INTER_AREA)
+// then a scoring pixel is foreground when at least half its footprint is (>= 128).
+void DownsampleMask(const cv::Mat& mask, int width, int height, cv::Mat& small);
+
+// Sum over pixels of |a - b| / 255 for two 0/255 CV_8U masks of one size (SSE2 psadbw):
+// the number of pixels where they differ.
+long MaskSad(const cv::Mat& a, const cv::Mat& b);
+
+class SilhouetteScorer : public PoseScorer {
+ public:
+  struct Options {
+    int threads = 2;             // worker threads, one OSMesa context each (0 = hardware threads)
+    double tolerance_px = 0.1;   // outline chord tolerance at scoring resolution
+    int tiles_x = 4, tiles_y = 4;  // bodies per framebuffer (one glReadPixels each)
+  };
+
+  SilhouetteScorer(const Camera& camera, const BodyShape& shape, int width = 160, int height = 120,
+                   int threads = 2);
+  SilhouetteScorer(const Camera& camera, const BodyShape& shape, int width, int height, const Options& options);
+  ~SilhouetteScorer() override;
+  SilhouetteScorer(const SilhouetteScorer&) = delete;
+  SilhouetteScorer& operator=(const SilhouetteScorer&) = delete;
+
+  // The frame's foreground: CV_8U 0/255 at the camera's full resolution, downsampled
+  // with DownsampleMask. Throws hdtrack::Error when the size or type is wrong.
+  void SetForeground(const cv::Mat& mask);
+  // costs[i] = number of scoring-resolution pixels where candidate i's silhouette and
+  // the foreground differ. Candidates are spread over the worker threads; no
+  // allocation per call. costs.size() must equal candidates.size().
+  void Score(std::span<const Pose> candidates, std::span<double> costs) override;
+
+  const cv::Mat& ScoringForeground() const;  // CV_8U 0/255, width x height
+  int Width() const;
+  int Height() const;
+  int Threads() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hdtrack::render

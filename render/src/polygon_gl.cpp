@@ -1,0 +1,101 @@
+#include "polygon_gl.h"
+
+namespace hdtrack::render {
+namespace {
+
+// Target coordinates (pixels, y down) -> normalised device coordinates of one tile's
+// viewport; rows then come back from glReadPixels top row first.
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec2 position;
+uniform vec2 scale;  // 2 / tile size
+void main() { gl_Position = vec4(position * scale - 1.0, 0.0, 1.0); }
+)";
+constexpr const char* kFragmentShader = R"(#version 330 core
+out float coverage;
+void main() { coverage = 1.0; }
+)";
+
+}  // namespace
+
+PolygonRendererGl::PolygonRendererGl(int tile_width, int tile_height, int tiles_x, int tiles_y)
+    : tile_width_(tile_width), tile_height_(tile_height), tiles_x_(tiles_x), tiles_y_(tiles_y) {
+  fb_.Create(tile_width * tiles_x, tile_height * tiles_y, GL_R8, /*with_depth=*/false);
+  program_ = gl::BuildProgram(kVertexShader, kFragmentShader);
+  scale_location_ = glGetUniformLocation(program_, "scale");
+  glGenVertexArrays(1, &vao_);
+  glBindVertexArray(vao_);
+  glGenBuffers(1, &vbo_);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(0);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_BLEND);
+  glDisable(GL_CULL_FACE);
+  glEnable(GL_SCISSOR_TEST);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glClearColor(0, 0, 0, 0);
+  pixels_.resize(static_cast<size_t>(fb_.width) * fb_.height);
+  vertices_.reserve(1 << 16);
+  tile_first_.resize(Tiles());
+  tile_count_.resize(Tiles());
+  gl::CheckError("silhouette renderer set-up");
+}
+
+PolygonRendererGl::~PolygonRendererGl() {
+  glDeleteBuffers(1, &vbo_);
+  glDeleteVertexArrays(1, &vao_);
+  glDeleteProgram(program_);
+  fb_.Destroy();
+}
+
+void PolygonRendererGl::AppendTriangles(const Outlines& body, bool star_fans) {
+  for (int p = 0; p < body.Count(); ++p) {
+    const Eigen::Vector2f* pts = body.points.data() + body.Begin(p);
+    const int n = body.End(p) - body.Begin(p);
+    if (n < 3) continue;
+    Eigen::Vector2f pivot = pts[0];
+    int first = 1, last = n - 1;  // triangles (pivot, pts[i], pts[i + 1])
+    if (star_fans && n > 3) {
+      pivot = Eigen::Vector2f::Zero();
+      for (int i = 0; i < n; ++i) pivot += pts[i];
+      pivot /= static_cast<float>(n);
+      first = 0;
+      last = n;
+    }
+    for (int i = first; i < last; ++i) {
+      const Eigen::Vector2f& a = pts[i];
+      const Eigen::Vector2f& b = pts[(i + 1) % n];
+      vertices_.insert(vertices_.end(), {pivot.x(), pivot.y(), a.x(), a.y(), b.x(), b.y()});
+    }
+  }
+}
+
+void PolygonRendererGl::Draw(std::span<const Outlines* const> bodies, bool star_fans) {
+  vertices_.clear();
+  const int count = std::min<int>(static_cast<int>(bodies.size()), Tiles());
+  for (int i = 0; i < count; ++i) {
+    tile_first_[i] = static_cast<int>(vertices_.size() / 2);
+    AppendTriangles(*bodies[i], star_fans);
+    tile_count_[i] = static_cast<int>(vertices_.size() / 2) - tile_first_[i];
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, fb_.fbo);
+  glUseProgram(program_);
+  glBindVertexArray(vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices_.size() * sizeof(float)), vertices_.data(),
+               GL_STREAM_DRAW);
+  glUniform2f(scale_location_, 2.0f / tile_width_, 2.0f / tile_height_);
+  glViewport(0, 0, fb_.width, fb_.height);
+  glScissor(0, 0, fb_.width, fb_.height);
+  glClear(GL_COLOR_BUFFER_BIT);
+  for (int i = 0; i < count; ++i) {
+    if (tile_count_[i] == 0) continue;
+    const int x = (i % tiles_x_) * tile_width_, y = (i / tiles_x_) * tile_height_;
+    glViewport(x, y, tile_width_, tile_height_);
+    glScissor(x, y, tile_width_, tile_height_);
+    glDrawArrays(GL_TRIANGLES, tile_first_[i], tile_count_[i]);
+  }
+  glReadPixels(0, 0, fb_.width, fb_.height, GL_RED, GL_UNSIGNED_BYTE, pixels_.data());
+}
+
+}  // namespace hdtrack::render

@@ -1,0 +1,46 @@
+// Silhouette scoring throughput: candidate evaluations per second (render + read
+// back + SAD) on batches of walking poses, at three scoring resolutions.
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core.hpp>
+
+#include "hdtrack/render/silhouette.h"
+#include "walk_poses.h"
+
+namespace hdtrack {
+namespace {
+
+constexpr int kBatch = 250;
+
+void ScoreBatches(benchmark::State& state, int width, int height) {
+  const Camera camera = test::SideViewCamera();
+  render::BodyShape shape;
+  // The frame's foreground: the silhouette of one walking pose at camera resolution.
+  const cv::Mat foreground = render::RenderSilhouette(camera, shape, test::WalkingPose(0.7, 0.1, {30, -20}));
+  render::SilhouetteScorer::Options options;
+  if (state.range(0) > 0) options.threads = static_cast<int>(state.range(0));
+  if (state.range(1) > 0) options.tiles_x = options.tiles_y = static_cast<int>(state.range(1));
+  render::SilhouetteScorer scorer(camera, shape, width, height, options);
+  scorer.SetForeground(foreground);
+  const std::vector<Pose> candidates = test::CandidateBatch(kBatch, 7);
+  std::vector<double> costs(candidates.size());
+  for (auto _ : state) {
+    scorer.Score(candidates, costs);
+    benchmark::DoNotOptimize(costs.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kBatch);
+  state.counters["threads"] = scorer.Threads();
+}
+
+void BM_SilhouetteScore_80x60(benchmark::State& state) { ScoreBatches(state, 80, 60); }
+void BM_SilhouetteScore_160x120(benchmark::State& state) { ScoreBatches(state, 160, 120); }
+void BM_SilhouetteScore_320x240(benchmark::State& state) { ScoreBatches(state, 320, 240); }
+
+// Args: {threads (0 = default 2), tiles per side (0 = default)}.
+BENCHMARK(BM_SilhouetteScore_80x60)->Args({0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SilhouetteScore_160x120)->Args({0, 0})->Args({1, 0})->Args({1, 1})->Args({1, 2})->Args({1, 8})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SilhouetteScore_320x240)->Args({0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace hdtrack
