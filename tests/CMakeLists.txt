@@ -17,6 +17,7 @@ hdtrack_add_test_suite(test_core
   test_skeleton.cpp
   test_camera.cpp
   test_video.cpp
+  test_gait.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core)
 
