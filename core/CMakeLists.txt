@@ -6,6 +6,8 @@ add_library(hdtrack_core
   src/log.cpp
   src/video.cpp
   src/track_csv.cpp
+  src/projection.cpp
+  src/metrics.cpp
   src/gait.cpp
 )
 target_include_directories(hdtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

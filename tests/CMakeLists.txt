@@ -18,9 +18,15 @@ hdtrack_add_test_suite(test_core
   test_camera.cpp
   test_video.cpp
   test_track_csv.cpp
+  test_metrics.cpp
   test_gait.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core)
+
+hdtrack_add_test_suite(test_app
+  test_cmd_eval.cpp
+)
+target_link_libraries(test_app PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
 
 add_executable(hdtrack_bench
   bench/bench_main.cpp

@@ -41,5 +41,7 @@ std::span<const int> PartJoints(Part part);   // joints in ascending Joint order
 // unless stated. Flattened (column-major) it is the 3N vector p of paper section 2.1.
 using Pose = Eigen::Matrix<double, 3, kNumJoints>;
 using PoseSequence = std::vector<Pose>;
+// 2D landmarks in pixels, one column (u, v) per joint; NaN marks a missing landmark.
+using Landmarks2d = Eigen::Matrix<double, 2, kNumJoints>;
 
 }  // namespace hdtrack

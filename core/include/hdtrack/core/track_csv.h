@@ -94,7 +94,6 @@ class TrackCsvWriter {
 std::vector<TrackRow> ReadTrackCsv(const std::string& path);
 
 // 2D landmarks of one frame: uv.col(j) in pixels, NaN where missing.
-using Landmarks2d = Eigen::Matrix<double, 2, kNumJoints>;
 struct LandmarkRow {
   long frame = 0;
   Landmarks2d uv = Landmarks2d::Constant(std::numeric_limits<double>::quiet_NaN());

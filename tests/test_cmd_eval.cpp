@@ -1,0 +1,72 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "hdtrack/core/gait.h"
+#include "hdtrack/core/track_csv.h"
+#include "test_support.h"
+
+namespace hdtrack {
+namespace {
+
+std::vector<TrackRow> WalkRows(int frames) {
+  const PoseSequence poses = SynthesizeWalk(GaitParams{}, frames, 30);
+  std::vector<TrackRow> rows;
+  for (int i = 0; i < frames; ++i) rows.push_back({i, i / 30.0, TrackStatus::Ok, 1.0, poses[i]});
+  return rows;
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(EvalCommand, PrintsFiguresAsTextAndJsonAndWritesAPlot) {
+  test::TempDir dir;
+  const auto truth = WalkRows(30);
+  auto estimate = truth;
+  for (auto& row : estimate) *row.pose = row.pose->colwise() + Eigen::Vector3d(0, 0, 25);
+  estimate[10] = {10, truth[10].time_s, TrackStatus::Lost, std::nullopt, std::nullopt};
+  for (auto [name, rows] : std::initializer_list<std::pair<const char*, const std::vector<TrackRow>*>>{{"truth.csv", &truth}, {"track.csv", &estimate}}) {
+    TrackCsvWriter writer(dir / name);
+    for (const TrackRow& row : *rows) writer.Write(row);
+    writer.Close();
+  }
+  const std::string args = "eval --truth " + (dir / "truth.csv") + " --estimate " + (dir / "track.csv");
+  ASSERT_EQ(test::RunHdtrack(args + " --parallel side --plot " + (dir / "error.png"), dir / "text.log"), 0)
+      << ReadAll(dir / "text.log");
+  const std::string text = ReadAll(dir / "text.log");
+  EXPECT_NE(text.find("29 of 30 = 96.7 %"), std::string::npos) << text;
+  EXPECT_NE(text.find("absolute                 25.0"), std::string::npos) << text;
+  EXPECT_NE(text.find("% of figure height"), std::string::npos) << text;
+  const cv::Mat plot = cv::imread(dir / "error.png");
+  ASSERT_FALSE(plot.empty());
+  EXPECT_EQ(plot.cols, 1000);
+
+  ASSERT_EQ(test::RunHdtrack(args + " --json", dir / "json.log"), 0);
+  const auto json = nlohmann::json::parse(ReadAll(dir / "json.log"));
+  EXPECT_NEAR(json["mpjpe_mm"]["mean"].get<double>(), 25.0, 1e-3);
+  EXPECT_NEAR(json["mpjpe_pelvis_aligned_mm"]["mean"].get<double>(), 0.0, 1e-3);
+  EXPECT_EQ(json["frames"]["tracked"].get<int>(), 29);
+  EXPECT_EQ(json["per_frame"].size(), 30u);
+  EXPECT_TRUE(json["per_frame"][10]["mpjpe_mm"].is_null());
+  EXPECT_NEAR(json["parts"]["left_leg"]["mpjpe_mm"]["mean"].get<double>(), 25.0, 1e-3);
+}
+
+TEST(EvalCommand, BadTruthFileIsAnErrorNamingFileAndLine) {
+  test::TempDir dir;
+  std::ofstream(dir / "truth.csv") << TrackCsvHeader() << "\n0,0,ok,1,2\n";
+  std::ofstream(dir / "track.csv") << TrackCsvHeader() << "\n";
+  EXPECT_EQ(test::RunHdtrack("eval --truth " + (dir / "truth.csv") + " --estimate " + (dir / "track.csv"),
+                             dir / "log"),
+            1);
+  EXPECT_NE(ReadAll(dir / "log").find("truth.csv:2:"), std::string::npos) << ReadAll(dir / "log");
+}
+
+}  // namespace
+}  // namespace hdtrack
