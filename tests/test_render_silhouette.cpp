@@ -61,7 +61,7 @@ Camera DistortedSideCamera(int width = 640, int height = 480) {
 }
 
 TEST(BodyModel, ConesSitOnTheLandmarksWithRadiiFromStature) {
-  const Pose pose = test::WalkingPose(0.4, 0.3, {100, 200});
+  const Pose pose = test::WalkingPose(0.4, 0.3, 100, 200);
   BodyShape shape;
   shape.stature_mm = 1600;
   const BodyGeometry body = BuildBody(pose, shape);
@@ -217,7 +217,7 @@ TEST(Silhouette, DistortedOutlineChordsStayNearTheTrueCurve) {
 }
 
 TEST(MaskSad, IsZeroAgainstItselfAndTheAreaAgainstEmpty) {
-  const cv::Mat mask = RenderSilhouette(test::SideViewCamera(), BodyShape{}, test::WalkingPose(1.0, 0.2, {0, 0}));
+  const cv::Mat mask = RenderSilhouette(test::SideViewCamera(), BodyShape{}, test::WalkingPose(0.3, 0.2));
   const cv::Mat empty = cv::Mat::zeros(mask.size(), CV_8UC1);
   EXPECT_EQ(MaskSad(mask, mask), 0);
   EXPECT_EQ(MaskSad(mask, empty), cv::countNonZero(mask));
@@ -251,7 +251,7 @@ class ScorerTest : public ::testing::Test {
  protected:
   Camera camera = test::SideViewCamera();
   BodyShape shape;
-  Pose truth = test::WalkingPose(0.9, 0.15, {40, -30});
+  Pose truth = test::WalkingPose(0.25, 0.15, 40, -30);
   cv::Mat foreground = RenderSilhouette(camera, shape, truth);
 };
 

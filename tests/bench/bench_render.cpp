@@ -16,7 +16,7 @@ void ScoreBatches(benchmark::State& state, int width, int height) {
   const Camera camera = test::SideViewCamera();
   render::BodyShape shape;
   // The frame's foreground: the silhouette of one walking pose at camera resolution.
-  const cv::Mat foreground = render::RenderSilhouette(camera, shape, test::WalkingPose(0.7, 0.1, {30, -20}));
+  const cv::Mat foreground = render::RenderSilhouette(camera, shape, test::WalkingPose(0.2, 0.1, 30, -20));
   render::SilhouetteScorer::Options options;
   if (state.range(0) > 0) options.threads = static_cast<int>(state.range(0));
   if (state.range(1) > 0) options.tiles_x = options.tiles_y = static_cast<int>(state.range(1));
