@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <vector>
 
 #include "hdtrack/core/camera.h"
 #include "hdtrack/core/error.h"
@@ -68,6 +71,75 @@ TEST(Camera, TsaiDistortionRoundTrips) {
     const Eigen::Vector2d n = cam.Undistort({u, 400});
     EXPECT_NEAR((approx.Distort(n) - cam.Distort(n)).norm(), 0, 0.05);
   }
+}
+
+TEST(Camera, DistortedProjectionMatchesOpenCv) {
+  Camera cam = SideCamera();
+  cam.distortion << -0.28, 0.09, 0.0012, -0.0008, -0.02;
+  cam.rotation = Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.3, 1, -0.2).normalized()) * cam.rotation;
+  std::vector<cv::Point3d> world;
+  for (double x = -1500; x <= 1500; x += 500)
+    for (double z = 0; z <= 1800; z += 300) world.emplace_back(x, 300, z);
+  cv::Mat rvec, r, t, k, d;
+  cv::eigen2cv(cam.rotation, r);
+  cv::Rodrigues(r, rvec);
+  cv::eigen2cv(cam.translation, t);
+  k = (cv::Mat_<double>(3, 3) << cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1);
+  cv::eigen2cv(cam.distortion, d);
+  std::vector<cv::Point2d> expected;
+  cv::projectPoints(world, rvec, t, k, d, expected);
+  for (size_t i = 0; i < world.size(); ++i) {
+    const Eigen::Vector2d p = cam.Project({world[i].x, world[i].y, world[i].z});
+    EXPECT_NEAR(p.x(), expected[i].x, 1e-6);
+    EXPECT_NEAR(p.y(), expected[i].y, 1e-6);
+  }
+}
+
+TEST(Camera, TsaiProjectionSolvesForTheDistortedRadius) {
+  // Tsai: Xu = Xd (1 + kappa1 rd^2) on the sensor (mm), Xu = f xc / zc; pixels
+  // u = sx Xd / dpx + Cx, v = Yd / dpy + Cy. Projection must satisfy these exactly.
+  TsaiIntrinsics t;
+  t.f_mm = 8.5;
+  t.kappa1 = 3e-3;
+  t.cx = 318;
+  t.cy = 243;
+  t.sx = 1.01;
+  t.ncx = t.nfx = 640;
+  t.dx = t.dy = t.dpx = t.dpy = 0.0098;
+  const Camera ref = SideCamera();
+  const Camera cam = Camera::FromTsai(640, 480, t, ref.rotation, ref.translation);
+  for (double x = -1500; x <= 1500; x += 375)
+    for (double z = 0; z <= 1800; z += 450) {
+      const Eigen::Vector3d world(x, 200, z);
+      const Eigen::Vector3d c = cam.ToCamera(world);
+      const Eigen::Vector2d pixel = cam.Project(world);
+      const double xd = (pixel.x() - t.cx) * t.dpx / t.sx, yd = (pixel.y() - t.cy) * t.dpy;
+      const double factor = 1 + t.kappa1 * (xd * xd + yd * yd);
+      EXPECT_NEAR(xd * factor, t.f_mm * c.x() / c.z(), 1e-9);
+      EXPECT_NEAR(yd * factor, t.f_mm * c.y() / c.z(), 1e-9);
+      // and undistorting the pixel gives the pinhole direction back
+      EXPECT_NEAR((cam.Undistort(pixel) - Eigen::Vector2d(c.x() / c.z(), c.y() / c.z())).norm(), 0, 1e-12);
+    }
+}
+
+TEST(Camera, OpenCvYamlRoundTripKeepsTheDistortion) {
+  test::TempDir dir;
+  Camera cam = SideCamera();
+  cam.distortion << -0.21, 0.05, 0.001, 0.002, -0.004;
+  const std::string path = dir / "pinhole.yml";
+  SaveCamera(cam, path);
+  const Camera back = LoadCamera(path);
+  EXPECT_FALSE(back.tsai.has_value());
+  EXPECT_EQ(back.distortion, cam.distortion);
+  EXPECT_EQ(back.translation, cam.translation);
+  const Eigen::Vector3d x(-400, 900, 1300);
+  EXPECT_NEAR((back.Project(x) - cam.Project(x)).norm(), 0, 1e-9);
+  cv::FileStorage fs(path, cv::FileStorage::READ);
+  cv::Mat d;
+  fs["distortion_coefficients"] >> d;
+  ASSERT_EQ(d.total(), 5u);
+  EXPECT_DOUBLE_EQ(d.at<double>(0), -0.21);
+  EXPECT_DOUBLE_EQ(static_cast<double>(fs["image_width"]), 640);
 }
 
 TEST(Camera, BackProjectionMeetsTheGround) {

@@ -298,7 +298,7 @@ TEST_F(ScorerTest, EmptyForegroundCostsTheSilhouetteArea) {
 }
 
 TEST_F(ScorerTest, SameCostsWhateverTheThreadsAndTiles) {
-  const std::vector<Pose> candidates = test::CandidateBatch(300, 21);
+  const std::vector<Pose> candidates = test::CandidateBatch(600, 21);
   std::vector<double> a(candidates.size()), b(candidates.size());
   SilhouetteScorer one(camera, shape, 160, 120, SilhouetteScorer::Options{.threads = 1, .tiles_x = 1, .tiles_y = 1});
   SilhouetteScorer two(camera, shape, 160, 120, SilhouetteScorer::Options{.threads = 2, .tiles_x = 3, .tiles_y = 5});
@@ -307,7 +307,7 @@ TEST_F(ScorerTest, SameCostsWhateverTheThreadsAndTiles) {
   one.Score(candidates, a);
   two.Score(candidates, b);
   two.Score(candidates, b);  // reused between calls
-  EXPECT_EQ(a, b);
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]) << "candidate " << i;
   EXPECT_EQ(two.Threads(), 2);
 }
 

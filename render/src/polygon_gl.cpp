@@ -1,15 +1,25 @@
 #include "polygon_gl.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace hdtrack::render {
 namespace {
 
-// Target coordinates (pixels, y down) -> normalised device coordinates of one tile's
-// viewport; rows then come back from glReadPixels top row first.
+// Target coordinates (pixels, y down; window y = target y, so rows come back from
+// glReadPixels top row first) -> normalised device coordinates. Each tile is drawn
+// with a viewport of 2 x `extent` pixels centred on the tile's corner, `extent` a
+// power of two: x_ndc = x / extent and x_window = x_ndc * extent + corner are then
+// exact in float for coordinates on llvmpipe's 1/256-pixel grid, so a body rasterises
+// identically in every tile (the scissor box keeps it inside its tile).
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec2 position;
-uniform vec2 scale;  // 2 / tile size
-void main() { gl_Position = vec4(position * scale - 1.0, 0.0, 1.0); }
+uniform float inverse_extent;
+void main() { gl_Position = vec4(position * inverse_extent, 0.0, 1.0); }
 )";
+
+// Vertices are snapped to the rasteriser's 1/256-pixel grid on the CPU (see above).
+float Snap(float x) { return std::nearbyint(x * 256.0f) * (1.0f / 256.0f); }
 constexpr const char* kFragmentShader = R"(#version 330 core
 out float coverage;
 void main() { coverage = 1.0; }
@@ -21,7 +31,8 @@ PolygonRendererGl::PolygonRendererGl(int tile_width, int tile_height, int tiles_
     : tile_width_(tile_width), tile_height_(tile_height), tiles_x_(tiles_x), tiles_y_(tiles_y) {
   fb_.Create(tile_width * tiles_x, tile_height * tiles_y, GL_R8, /*with_depth=*/false);
   program_ = gl::BuildProgram(kVertexShader, kFragmentShader);
-  scale_location_ = glGetUniformLocation(program_, "scale");
+  extent_location_ = glGetUniformLocation(program_, "inverse_extent");
+  while (extent_ < std::max(tile_width, tile_height)) extent_ *= 2;
   glGenVertexArrays(1, &vao_);
   glBindVertexArray(vao_);
   glGenBuffers(1, &vbo_);
@@ -53,7 +64,7 @@ void PolygonRendererGl::AppendTriangles(const Outlines& body, bool star_fans) {
     const Eigen::Vector2f* pts = body.points.data() + body.Begin(p);
     const int n = body.End(p) - body.Begin(p);
     if (n < 3) continue;
-    Eigen::Vector2f pivot = pts[0];
+    Eigen::Vector2f pivot = pts[0];  // snapped below
     int first = 1, last = n - 1;  // triangles (pivot, pts[i], pts[i + 1])
     if (star_fans && n > 3) {
       pivot = Eigen::Vector2f::Zero();
@@ -65,7 +76,8 @@ void PolygonRendererGl::AppendTriangles(const Outlines& body, bool star_fans) {
     for (int i = first; i < last; ++i) {
       const Eigen::Vector2f& a = pts[i];
       const Eigen::Vector2f& b = pts[(i + 1) % n];
-      vertices_.insert(vertices_.end(), {pivot.x(), pivot.y(), a.x(), a.y(), b.x(), b.y()});
+      vertices_.insert(vertices_.end(),
+                       {Snap(pivot.x()), Snap(pivot.y()), Snap(a.x()), Snap(a.y()), Snap(b.x()), Snap(b.y())});
     }
   }
 }
@@ -84,14 +96,14 @@ void PolygonRendererGl::Draw(std::span<const Outlines* const> bodies, bool star_
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices_.size() * sizeof(float)), vertices_.data(),
                GL_STREAM_DRAW);
-  glUniform2f(scale_location_, 2.0f / tile_width_, 2.0f / tile_height_);
+  glUniform1f(extent_location_, 1.0f / extent_);
   glViewport(0, 0, fb_.width, fb_.height);
   glScissor(0, 0, fb_.width, fb_.height);
   glClear(GL_COLOR_BUFFER_BIT);
   for (int i = 0; i < count; ++i) {
     if (tile_count_[i] == 0) continue;
     const int x = (i % tiles_x_) * tile_width_, y = (i / tiles_x_) * tile_height_;
-    glViewport(x, y, tile_width_, tile_height_);
+    glViewport(x - extent_, y - extent_, 2 * extent_, 2 * extent_);
     glScissor(x, y, tile_width_, tile_height_);
     glDrawArrays(GL_TRIANGLES, tile_first_[i], tile_count_[i]);
   }

@@ -36,7 +36,8 @@ class PolygonRendererGl {
   int tile_width_, tile_height_, tiles_x_, tiles_y_;
   gl::Framebuffer fb_;
   GLuint program_ = 0, vao_ = 0, vbo_ = 0;
-  GLint scale_location_ = -1;
+  GLint extent_location_ = -1;
+  int extent_ = 64;  // power of two >= the tile size
   std::vector<float> vertices_;        // x, y per vertex, GL_TRIANGLES
   std::vector<int> tile_first_, tile_count_;
   std::vector<uint8_t> pixels_;

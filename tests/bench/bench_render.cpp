@@ -2,6 +2,7 @@
 // back + SAD) on batches of walking poses, at three scoring resolutions.
 #include <benchmark/benchmark.h>
 
+#include <ctime>
 #include <opencv2/core.hpp>
 
 #include "hdtrack/render/silhouette.h"
@@ -11,6 +12,12 @@ namespace hdtrack {
 namespace {
 
 constexpr int kBatch = 250;
+
+double ProcessCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
 
 void ScoreBatches(benchmark::State& state, int width, int height) {
   const Camera camera = test::SideViewCamera();
@@ -24,12 +31,17 @@ void ScoreBatches(benchmark::State& state, int width, int height) {
   scorer.SetForeground(foreground);
   const std::vector<Pose> candidates = test::CandidateBatch(kBatch, 7);
   std::vector<double> costs(candidates.size());
+  const double cpu_start = ProcessCpuSeconds();
   for (auto _ : state) {
     scorer.Score(candidates, costs);
     benchmark::DoNotOptimize(costs.data());
   }
+  const double cpu_seconds = ProcessCpuSeconds() - cpu_start;
   state.SetItemsProcessed(state.iterations() * kBatch);
   state.counters["threads"] = scorer.Threads();
+  // Candidates per CPU-second over all threads: what one core does when not shared
+  // (the wall-clock rate above is what counts; this one helps on a busy machine).
+  state.counters["per_cpu_s"] = static_cast<double>(state.iterations() * kBatch) / cpu_seconds;
 }
 
 void BM_SilhouetteScore_80x60(benchmark::State& state) { ScoreBatches(state, 80, 60); }
