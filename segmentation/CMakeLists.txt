@@ -1,5 +1,21 @@
-# Interface library until its first source lands; then: add_library(hdtrack_segmentation <sources>)
-# with PUBLIC include dir and PUBLIC link to hdtrack_core.
-add_library(hdtrack_segmentation INTERFACE)
-target_include_directories(hdtrack_segmentation INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hdtrack_segmentation INTERFACE hdtrack_core)
+# segmentation: Horprasert background model, foreground cleanup, person blob, origin cue.
+add_library(hdtrack_segmentation
+  src/background_model.cpp
+  src/classify_dispatch.cpp
+  src/blob.cpp
+  src/origin_cue.cpp
+  src/segmenter.cpp
+  src/evaluation.cpp
+)
+target_include_directories(hdtrack_segmentation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hdtrack_segmentation PUBLIC hdtrack_core)
+
+# The classification loop, once per x86-64 level; classify_dispatch.cpp picks at run time.
+# -ffp-contract=fast lets the wide variants use FMA (ISO C++ mode turns contraction off).
+foreach(level 2 3 4)
+  add_library(hdtrack_seg_kernel_v${level} OBJECT src/classify_kernel.cpp)
+  target_compile_options(hdtrack_seg_kernel_v${level} PRIVATE -O3 -march=x86-64-v${level} -ffp-contract=fast)
+  target_compile_definitions(hdtrack_seg_kernel_v${level} PRIVATE HDTRACK_KERNEL_NAME=ClassifyRangeV${level})
+  set_target_properties(hdtrack_seg_kernel_v${level} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_sources(hdtrack_segmentation PRIVATE $<TARGET_OBJECTS:hdtrack_seg_kernel_v${level}>)
+endforeach()

@@ -27,3 +27,8 @@ target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hd
   benchmark::benchmark Threads::Threads)
 target_include_directories(hdtrack_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(hdtrack_bench PRIVATE HDTRACK_SHARED_DATA="${HDTRACK_SHARED_DATA}")
+
+hdtrack_add_test_suite(test_seg
+  test_seg.cpp
+)
+target_link_libraries(test_seg PRIVATE hdtrack_segmentation)

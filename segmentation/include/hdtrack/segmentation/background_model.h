@@ -1,0 +1,147 @@
+#pragma once
+// The statistical background model of Horprasert, Harwood & Davis (1999), "A statistical
+// approach for real-time robust background subtraction and shadow detection".
+//
+// Each pixel i has an expected colour E_i (mean over N background frames) and a per-channel
+// spread s_i (standard deviation). A new colour I is compared with E along two axes, each
+// measured in units of s (so noisy channels count less):
+//   brightness distortion   alpha = argmin_a sum_c ((I_c - a E_c) / s_c)^2
+//                                 = (sum_c I_c E_c / s_c^2) / (sum_c E_c^2 / s_c^2)
+//   chromaticity distortion CD    = sqrt(sum_c ((I_c - alpha E_c) / s_c)^2)
+// Both are normalised by their own per-pixel RMS over the training frames,
+//   a_i = RMS(alpha - 1),  b_i = RMS(CD),  alpha^ = (alpha - 1) / a_i,  CD^ = CD / b_i,
+// so one set of global thresholds fits every pixel. The thresholds come from the training
+// frames' histograms of alpha^ and CD^ at a target detection rate r, and each pixel is:
+//   foreground  if CD^ > tau_CD, or alpha^ < tau_alpha_dark (a very dark pixel: the rule for
+//               dark pixels, whose chromaticity is unreliable and would read as shadow);
+//   background  else if tau_alpha_low < alpha^ < tau_alpha_high;
+//   shadow      else if alpha^ < 0 (same chromaticity, darker);
+//   highlight   otherwise (same chromaticity, brighter).
+//
+// Classification is the per-frame hot path: the model keeps per-pixel constants folded into
+// float planes (structure of arrays) so that a frame costs a few multiply-adds per pixel,
+// vectorised, without a division, a square root or an allocation.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace hdtrack::seg {
+
+enum class PixelClass : std::uint8_t { Background = 0, Foreground = 1, Shadow = 2, Highlight = 3 };
+
+struct ModelOptions {
+  // r: the share of training (background) pixels each threshold keeps inside the background
+  // class. tau_CD is the r-quantile of CD^; tau_alpha_high the r-quantile and tau_alpha_low
+  // the (1 - r)-quantile of alpha^.
+  double detection_rate = 0.999;
+  // Floor on the per-channel spread s, in grey levels: covers quantisation and pixels that
+  // never changed over the training frames (s = 0 would divide by zero).
+  double min_sigma = 1.0;
+  // Spread assumed for every pixel of a single background image, where none can be measured.
+  double image_noise_sigma = 2.0;
+  // The rule for dark pixels, in raw brightness: a pixel darker than this fraction of the
+  // background's brightness (alpha below it) is foreground even with matching chromaticity.
+  // Shadows seldom remove more than ~70 % of the light; dark clothing over a pale wall does.
+  double min_shadow_brightness = 0.3;
+  // The same rule in the paper's normalised units (tau_alpha_lo on alpha^), when given;
+  // both apply (a pixel is foreground when either says so).
+  std::optional<double> tau_alpha_dark;
+};
+
+// The global thresholds on the normalised distortions.
+struct Thresholds {
+  double tau_cd = 0;          // CD^ above: foreground
+  double tau_alpha_low = 0;   // alpha^ between low and high: background (low < 0 < high)
+  double tau_alpha_high = 0;
+  double tau_alpha_dark = 0;  // alpha^ below: foreground (the dark-pixel rule; -inf when unset)
+  double min_shadow_brightness = 0;  // raw alpha below: foreground
+};
+
+// The distortions of one pixel, for inspection and tests.
+struct PixelDistortion {
+  double alpha = 1, cd = 0;           // raw brightness and chromaticity distortion
+  double alpha_hat = 0, cd_hat = 0;   // normalised
+  PixelClass pixel_class = PixelClass::Background;
+};
+
+class BackgroundModel {
+ public:
+  BackgroundModel() = default;
+
+  int Width() const { return mean_.cols; }
+  int Height() const { return mean_.rows; }
+  cv::Size Size() const { return mean_.size(); }
+  bool Empty() const { return mean_.empty(); }
+  int TrainingFrames() const { return training_frames_; }
+  const Thresholds& GetThresholds() const { return thresholds_; }
+
+  // Per-pixel statistics: E and s (CV_32FC3, BGR), a and b (CV_32F).
+  const cv::Mat& Mean() const { return mean_; }
+  const cv::Mat& Spread() const { return spread_; }
+  const cv::Mat& BrightnessRms() const { return brightness_rms_; }
+  const cv::Mat& ChromaticityRms() const { return chromaticity_rms_; }
+
+  // Classifies a BGR CV_8UC3 frame of the model's size. `mask` becomes CV_8U 0/255
+  // (255 = foreground; shadow and highlight count as background); `classes`, when given,
+  // CV_8U PixelClass codes. Outputs are reused when already of the right size and type.
+  // parallel: split the frame into row bands over OpenCV's thread pool (cv::parallel_for_);
+  // otherwise this thread only.
+  void Classify(const cv::Mat& frame_bgr, cv::Mat& mask, cv::Mat* classes = nullptr, bool parallel = false) const;
+
+  // The distortions and class of one pixel of a frame (slow; for tests and tools).
+  PixelDistortion Evaluate(const cv::Vec3b& bgr, int x, int y) const;
+
+  // Slow update of the background: E <- (1 - rate) E + rate I on pixels classified
+  // background (classes from Classify); s, a and b stay as trained.
+  void Update(const cv::Mat& frame_bgr, const cv::Mat& classes, double rate);
+
+  // Built from per-pixel statistics (the training functions below call this).
+  static BackgroundModel FromStatistics(const cv::Mat& mean, const cv::Mat& spread, const cv::Mat& brightness_rms,
+                                        const cv::Mat& chromaticity_rms, const Thresholds& thresholds,
+                                        int training_frames);
+
+ private:
+  void PrecomputePlanes();
+  void PrecomputePixel(int index);
+
+  cv::Mat mean_, spread_, brightness_rms_, chromaticity_rms_;
+  Thresholds thresholds_;
+  int training_frames_ = 0;
+  // Folded per-pixel constants, CV_32F each, so that for a colour (B, G, R):
+  //   alpha  = m0 B + m1 G + m2 R                      (m_c = E_c / s_c^2 / D)
+  //   CD^2   = w0 B^2 + w1 G^2 + w2 R^2 - alpha^2 Dn   (w_c = 1 / (s_c b)^2, Dn = D / b^2)
+  //   alpha^ = (alpha - 1) inv_a
+  // with D = sum_c E_c^2 / s_c^2; the CD^2 identity follows from alpha D = sum_c I_c E_c / s_c^2.
+  cv::Mat m_[3], w_[3], dn_, inv_a_;
+};
+
+// Replays the training frames (BGR CV_8UC3, all one size) to the visitor, in order; training
+// calls it three times (means and spreads; RMS of the distortions; threshold histograms), so
+// a video is streamed three times instead of being held in memory.
+using FrameVisitor = std::function<void(const cv::Mat& frame_bgr)>;
+using FrameReplay = std::function<void(const FrameVisitor& visit)>;
+
+// Trains on N >= 2 background frames. Throws hdtrack::Error when there are fewer.
+BackgroundModel TrainBackground(const FrameReplay& frames, const ModelOptions& options = {});
+BackgroundModel TrainBackground(const std::vector<cv::Mat>& frames, const ModelOptions& options = {});
+
+// One clean background image: s_c = max(noise_sigma_c, min_sigma) at every pixel, and a, b
+// and the thresholds from that Gaussian noise model (a = 1 / sqrt(sum_c E_c^2 / s_c^2),
+// b = sqrt(2): CD^2 has two degrees of freedom; alpha^ ~ N(0, 1), CD^ Rayleigh).
+BackgroundModel BackgroundFromImage(const cv::Mat& image_bgr, const cv::Vec3d& noise_sigma,
+                                    const ModelOptions& options = {});
+// The same with options.image_noise_sigma on every channel.
+BackgroundModel BackgroundFromImage(const cv::Mat& image_bgr, const ModelOptions& options = {});
+
+// Robust per-channel noise standard deviation of `frame` about `background` (a trimmed RMS
+// of the residuals about their median, insensitive to the person covering part of the frame).
+cv::Vec3d EstimateNoiseSigma(const cv::Mat& background_bgr, const cv::Mat& frame_bgr);
+
+// Colour image of PixelClass codes: background black, foreground white, shadow blue,
+// highlight yellow.
+void ColouriseClasses(const cv::Mat& classes, cv::Mat& colour_bgr);
+
+}  // namespace hdtrack::seg

@@ -1,0 +1,90 @@
+#pragma once
+// The per-frame segmentation the tracker and `hdtrack segment` use: Horprasert
+// classification, cleanup and the person blob, with buffers reused from frame to frame.
+//
+//   auto segmenter = seg::MakeSegmenter(seg::BackgroundSource::LeadingFrames(30), "walk.mp4");
+//   hdtrack::VideoReader video("walk.mp4");
+//   for (cv::Mat frame; video.Read(frame);) {
+//     const seg::SegmentResult& r = segmenter.Segment(frame);   // valid until the next call
+//     if (r.person) { auto cue = seg::EstimateOrigin(*r.person, camera, 1750); ... }
+//   }
+#include <optional>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "hdtrack/segmentation/background_model.h"
+#include "hdtrack/segmentation/blob.h"
+
+namespace hdtrack::seg {
+
+struct SegmenterOptions {
+  ModelOptions model;
+  CleanupOptions cleanup;
+  BlobOptions blob;
+  bool classes = false;       // fill SegmentResult::classes
+  bool parallel = false;      // classify over OpenCV's thread pool
+  double update_rate = 0;     // > 0: slow update of background pixels' mean per frame
+  // A model from one background image has no measured spread: take the video's noise from
+  // the first frame (EstimateNoiseSigma) when it exceeds ModelOptions::image_noise_sigma.
+  bool estimate_image_noise = true;
+};
+
+struct SegmentResult {
+  cv::Mat foreground;             // CV_8U 0/255, cleaned (shadow and highlight are background)
+  cv::Mat raw_foreground;         // CV_8U 0/255, straight from the classifier
+  cv::Mat classes;                // CV_8U PixelClass codes (empty unless options.classes)
+  std::optional<Blob> person;     // empty: no person in this frame
+  double foreground_fraction = 0; // share of the frame's pixels in `foreground`
+};
+
+class Segmenter {
+ public:
+  Segmenter(BackgroundModel model, SegmenterOptions options = {});
+  // Marks a model trained from a single image: the first frame may refine its noise.
+  Segmenter(BackgroundModel model, cv::Mat background_image, SegmenterOptions options);
+
+  // frame_bgr: CV_8UC3 of the model's size. The result's images are reused by the next call
+  // (clone them to keep).
+  const SegmentResult& Segment(const cv::Mat& frame_bgr);
+  void Reset() { finder_.Reset(); }  // forget the previous frame's blob
+
+  const BackgroundModel& Model() const { return model_; }
+  const SegmenterOptions& Options() const { return options_; }
+
+ private:
+  void RefineImageNoise(const cv::Mat& frame_bgr);
+
+  BackgroundModel model_;
+  SegmenterOptions options_;
+  cv::Mat background_image_;  // non-empty until the first frame when the model came from one image
+  BlobFinder finder_;
+  SegmentResult result_;
+};
+
+// Where the background comes from (`--background image|video` or `--bg-frames N`).
+struct BackgroundSource {
+  enum class Kind { Image, Video, LeadingFrames };
+  Kind kind = Kind::LeadingFrames;
+  std::string path;      // Image / Video
+  int frames = 30;       // LeadingFrames: N; Video: at most this many (0 = all)
+
+  static BackgroundSource Image(std::string path) { return {Kind::Image, std::move(path), 0}; }
+  static BackgroundSource Video(std::string path, int max_frames = 0) { return {Kind::Video, std::move(path), max_frames}; }
+  static BackgroundSource LeadingFrames(int n) { return {Kind::LeadingFrames, "", n}; }
+  // From a `--background` path: an image when OpenCV has an image reader for it, else a video.
+  static BackgroundSource FromPath(const std::string& path);
+  std::string Describe(const std::string& video_path) const;
+};
+
+// Trains the model for `video_path` (whose first frames LeadingFrames uses); errors name the
+// file and frame, and a size different from the video's. `image`, when given, receives the
+// background image for Kind::Image (empty otherwise).
+BackgroundModel TrainFromSource(const BackgroundSource& source, const std::string& video_path,
+                                const ModelOptions& options = {}, cv::Mat* image = nullptr);
+
+// TrainFromSource wrapped in a Segmenter.
+Segmenter MakeSegmenter(const BackgroundSource& source, const std::string& video_path,
+                        const SegmenterOptions& options = {});
+
+}  // namespace hdtrack::seg

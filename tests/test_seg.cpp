@@ -1,0 +1,302 @@
+// Segmentation: the Horprasert model, cleanup and blob, the origin cue, `hdtrack segment`.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "hdtrack/core/camera.h"
+#include "hdtrack/core/error.h"
+#include "hdtrack/core/video.h"
+#include "hdtrack/segmentation/background_model.h"
+#include "hdtrack/segmentation/evaluation.h"
+#include "hdtrack/segmentation/origin_cue.h"
+#include "hdtrack/segmentation/segmenter.h"
+#include "seg_scene.h"
+#include "test_support.h"
+
+namespace hdtrack {
+namespace {
+
+using seg::PixelClass;
+const cv::Size kSize(320, 240);
+
+// Share of the pixels inside `region` (non-zero) whose class is `wanted`.
+double ClassShare(const cv::Mat& classes, const cv::Mat& region, PixelClass wanted) {
+  cv::Mat is_class = classes == static_cast<int>(wanted);
+  return static_cast<double>(cv::countNonZero(is_class & region)) / cv::countNonZero(region);
+}
+
+class SegModel : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    background_ = test::TexturedBackground(kSize);
+    model_ = seg::TrainBackground(test::NoisyFrames(background_, 20, 2.0, rng_));
+    region_ = cv::Mat::zeros(kSize, CV_8U);
+    cv::rectangle(region_, cv::Rect(60, 40, 200, 150), 255, cv::FILLED);
+  }
+  std::mt19937 rng_{7};
+  cv::Mat background_, region_;
+  seg::BackgroundModel model_;
+};
+
+TEST_F(SegModel, GlobalDarkeningOfBackgroundIsShadowNotForeground) {
+  cv::Mat frame;
+  background_.convertTo(frame, -1, 0.6);  // brightness x0.6 everywhere: a shadow over the whole scene
+  test::AddNoise(frame, 2.0, rng_);
+  cv::Mat mask, classes;
+  model_.Classify(frame, mask, &classes);
+  const cv::Mat all = cv::Mat(kSize, CV_8U, cv::Scalar(255));
+  EXPECT_GT(ClassShare(classes, all, PixelClass::Shadow), 0.99);
+  EXPECT_LT(cv::countNonZero(mask) / double(mask.total()), 0.005);
+  // The per-pixel view agrees: alpha near 0.6, normalised brightness far below tau_alpha_low.
+  const seg::PixelDistortion d = model_.Evaluate(frame.at<cv::Vec3b>(100, 100), 100, 100);
+  EXPECT_NEAR(d.alpha, 0.6, 0.05);
+  EXPECT_LT(d.alpha_hat, model_.GetThresholds().tau_alpha_low);
+  EXPECT_EQ(d.pixel_class, PixelClass::Shadow);
+}
+
+TEST_F(SegModel, BrighteningIsHighlightAndTooDarkIsForeground) {
+  cv::Mat brighter, too_dark, mask, classes;
+  background_.convertTo(brighter, -1, 1.25);
+  test::AddNoise(brighter, 2.0, rng_);
+  model_.Classify(brighter, mask, &classes);
+  EXPECT_GT(ClassShare(classes, region_, PixelClass::Highlight), 0.97);
+  // x0.15: same chromaticity, but darker than any shadow: the rule for dark pixels.
+  background_.convertTo(too_dark, -1, 0.15);
+  model_.Classify(too_dark, mask, &classes);
+  EXPECT_GT(ClassShare(classes, region_, PixelClass::Foreground), 0.99);
+}
+
+TEST_F(SegModel, ChromaticChangeIsForeground) {
+  cv::Mat frame = background_.clone();
+  // Same brightness, different hue inside the region: swap the blue and red channels and shift green.
+  for (int y = 0; y < kSize.height; ++y)
+    for (int x = 0; x < kSize.width; ++x) {
+      if (!region_.at<uchar>(y, x)) continue;
+      cv::Vec3b& p = frame.at<cv::Vec3b>(y, x);
+      p = cv::Vec3b(p[2], cv::saturate_cast<uchar>(p[1] + 40), p[0]);
+    }
+  test::AddNoise(frame, 2.0, rng_);
+  cv::Mat mask, classes;
+  model_.Classify(frame, mask, &classes);
+  EXPECT_GT(ClassShare(classes, region_, PixelClass::Foreground), 0.98);
+  const cv::Mat outside = ~region_;
+  EXPECT_GT(ClassShare(classes, outside, PixelClass::Background), 0.99);
+}
+
+TEST_F(SegModel, VectorisedClassesMatchThePerPixelDefinition) {
+  test::Scene scene = test::MakeScene(background_, rng_, 2.0, true, true, {160, 220}, 180);
+  cv::Mat mask, classes, parallel_mask;
+  model_.Classify(scene.frame, mask, &classes);
+  model_.Classify(scene.frame, parallel_mask, nullptr, true);
+  EXPECT_EQ(cv::countNonZero(mask != parallel_mask), 0);
+  int disagree = 0;
+  for (int y = 0; y < kSize.height; ++y)
+    for (int x = 0; x < kSize.width; ++x)
+      disagree += model_.Evaluate(scene.frame.at<cv::Vec3b>(y, x), x, y).pixel_class !=
+                  static_cast<PixelClass>(classes.at<uchar>(y, x));
+  EXPECT_LT(disagree, 10) << "float kernel vs double definition (only threshold ties may differ)";
+}
+
+// Noisier training must widen the thresholds in grey levels: a chromatic perturbation of
+// fixed size is foreground against a quiet model and background against a noisy one.
+TEST(SegThresholds, FollowTheTrainingNoise) {
+  std::mt19937 rng(3);
+  const cv::Mat background = test::TexturedBackground(kSize, 5);
+  const seg::BackgroundModel quiet = seg::TrainBackground(test::NoisyFrames(background, 20, 1.5, rng));
+  const seg::BackgroundModel noisy = seg::TrainBackground(test::NoisyFrames(background, 20, 6.0, rng));
+  EXPECT_GT(cv::mean(noisy.Spread())[0], 3 * cv::mean(quiet.Spread())[0]);
+  EXPECT_GT(cv::mean(noisy.BrightnessRms())[0], 2.5 * cv::mean(quiet.BrightnessRms())[0]);
+
+  // A perpendicular-to-E colour change of 14 grey levels, without noise.
+  cv::Mat frame = background.clone();
+  for (auto it = frame.begin<cv::Vec3b>(); it != frame.end<cv::Vec3b>(); ++it) {
+    const cv::Vec3d e((*it)[0], (*it)[1], (*it)[2]);
+    const cv::Vec3d perpendicular = cv::normalize(e.cross(cv::Vec3d(1, -1, 0.5)));
+    for (int c = 0; c < 3; ++c) (*it)[c] = cv::saturate_cast<uchar>(e[c] + 14 * perpendicular[c]);
+  }
+  cv::Mat quiet_mask, noisy_mask;
+  quiet.Classify(frame, quiet_mask);
+  noisy.Classify(frame, noisy_mask);
+  EXPECT_GT(cv::countNonZero(quiet_mask) / double(frame.total()), 0.95);
+  EXPECT_LT(cv::countNonZero(noisy_mask) / double(frame.total()), 0.05);
+
+  // The thresholds themselves come from the training histograms at the detection rate.
+  const seg::Thresholds& t = quiet.GetThresholds();
+  EXPECT_GT(t.tau_cd, 2.0);
+  EXPECT_LT(t.tau_cd, 6.0);
+  EXPECT_LT(t.tau_alpha_low, -2.5);
+  EXPECT_GT(t.tau_alpha_high, 2.5);
+  seg::ModelOptions looser;
+  looser.detection_rate = 0.99999;
+  const seg::BackgroundModel loose = seg::TrainBackground(test::NoisyFrames(background, 20, 1.5, rng), looser);
+  EXPECT_GT(loose.GetThresholds().tau_cd, t.tau_cd);
+}
+
+TEST(SegThresholds, TooFewTrainingFramesIsAnError) {
+  const std::vector<cv::Mat> one = {test::TexturedBackground(kSize)};
+  EXPECT_THROW(seg::TrainBackground(one), Error);
+}
+
+TEST(SegImageModel, NoiseIsEstimatedFromTheFirstFrame) {
+  std::mt19937 rng(11);
+  const cv::Mat background = test::PhotoBackground(kSize);
+  test::Scene scene = test::MakeScene(background, rng, 4.0, true, true, {150, 225}, 190);
+  const cv::Vec3d sigma = seg::EstimateNoiseSigma(background, scene.frame);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(sigma[c], 4.0, 0.4);
+
+  seg::SegmenterOptions options;
+  seg::Segmenter segmenter(seg::BackgroundFromImage(background, options.model), background, options);
+  const seg::SegmentResult& result = segmenter.Segment(scene.frame);
+  EXPECT_NEAR(segmenter.Model().Spread().at<cv::Vec3f>(0, 0)[0], 4.0, 0.4);
+  seg::MaskScore score;
+  score.Add(result.foreground, scene.truth);
+  EXPECT_GT(score.F(), 0.95) << "precision " << score.Precision() << " recall " << score.Recall();
+}
+
+TEST(SegSegmenter, EmptySceneGivesNoBlob) {
+  std::mt19937 rng(5);
+  const cv::Mat background = test::PhotoBackground(kSize);
+  seg::Segmenter segmenter(seg::TrainBackground(test::NoisyFrames(background, 15, 3.0, rng)));
+  for (int i = 0; i < 3; ++i) {
+    test::Scene scene = test::MakeScene(background, rng, 3.0, false, false, {160, 220}, 150);
+    const seg::SegmentResult& result = segmenter.Segment(scene.frame);
+    EXPECT_FALSE(result.person.has_value());
+    EXPECT_LT(result.foreground_fraction, 0.001);
+  }
+}
+
+// The self-made scene: figure plus cast shadow plus noise over a photograph.
+TEST(SegSegmenter, FindsThePersonAndLeavesTheShadowOut) {
+  std::mt19937 rng(9);
+  const cv::Mat background = test::PhotoBackground(kSize);
+  seg::SegmenterOptions options;
+  options.classes = true;
+  seg::Segmenter segmenter(seg::TrainBackground(test::NoisyFrames(background, 20, 3.0, rng)), options);
+  seg::MaskScore score;
+  for (int step = 0; step < 4; ++step) {
+    const cv::Point feet(90 + 40 * step, 225);
+    test::Scene scene = test::MakeScene(background, rng, 3.0, true, true, feet, 180);
+    const seg::SegmentResult& result = segmenter.Segment(scene.frame);
+    score.Add(result.foreground, scene.truth);
+    ASSERT_TRUE(result.person.has_value());
+    const cv::Rect truth_box = cv::boundingRect(scene.truth);
+    EXPECT_NEAR(result.person->box.y, truth_box.y, 2);
+    EXPECT_NEAR(result.person->Bottom(), truth_box.y + truth_box.height, 2);
+    EXPECT_NEAR(result.person->centroid.x(), feet.x, 6);
+    EXPECT_GT(cv::countNonZero(result.classes == static_cast<int>(PixelClass::Shadow)), 500);
+  }
+  EXPECT_GT(score.F(), 0.95) << "precision " << score.Precision() << " recall " << score.Recall();
+}
+
+TEST(SegBlob, NearestToThePreviousBlobWinsOverALargerOne) {
+  seg::BlobFinder finder({0, 0, 0}, {});
+  cv::Mat mask = cv::Mat::zeros(kSize, CV_8U), cleaned;
+  cv::rectangle(mask, cv::Rect(20, 50, 30, 100), 255, cv::FILLED);
+  ASSERT_TRUE(finder.Find(mask, cleaned).has_value());
+  cv::rectangle(mask, cv::Rect(200, 40, 40, 120), 255, cv::FILLED);  // a larger newcomer
+  const std::optional<seg::Blob> blob = finder.Find(mask, cleaned);
+  ASSERT_TRUE(blob.has_value());
+  EXPECT_NEAR(blob->centroid.x(), 34.5, 0.01);
+  EXPECT_EQ(blob->area, 3000);
+  finder.Reset();
+  EXPECT_NEAR(finder.Find(mask, cleaned)->centroid.x(), 219.5, 0.01);
+}
+
+TEST(SegBlob, DetachedHeadIsMergedIntoThePerson) {
+  seg::BlobFinder finder({0, 0, 0}, {});
+  cv::Mat mask = cv::Mat::zeros(kSize, CV_8U), cleaned;
+  cv::rectangle(mask, cv::Rect(100, 60, 30, 140), 255, cv::FILLED);  // body
+  cv::circle(mask, cv::Point(115, 45), 10, 255, cv::FILLED);         // head, 4 px above
+  const std::optional<seg::Blob> blob = finder.Find(mask, cleaned);
+  ASSERT_TRUE(blob.has_value());
+  EXPECT_EQ(blob->components, 2);
+  EXPECT_EQ(blob->box.y, 35);
+  EXPECT_EQ(blob->Bottom(), 200);
+}
+
+// ---- origin cue ----
+
+// A camera at `centre` looking along +y, pitched down by `pitch_deg`.
+Camera LookingAlongY(const Eigen::Vector3d& centre, double pitch_deg) {
+  const double p = pitch_deg * M_PI / 180;
+  Eigen::Matrix3d level;  // world -> camera: x right, y down (-z), z forward (+y)
+  level << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  Eigen::Matrix3d pitch;  // rotate about the camera x axis so the view tilts down
+  pitch << 1, 0, 0, 0, std::cos(p), -std::sin(p), 0, std::sin(p), std::cos(p);
+  const Eigen::Matrix3d rotation = pitch * level;
+  return Camera::Pinhole(640, 480, 800, 800, 320, 240, rotation, -rotation * centre);
+}
+
+// The blob an upright box from the floor to `stature` at `feet` projects to.
+seg::Blob UprightBoxBlob(const Camera& camera, const Eigen::Vector3d& feet, double stature, double width) {
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  for (double dx : {-width / 2, width / 2})
+    for (double dy : {-width / 4, width / 4})
+      for (double z : {0.0, stature}) {
+        const Eigen::Vector2d p = camera.Project(feet + Eigen::Vector3d(dx, dy, z));
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+  seg::Blob blob;
+  blob.box = cv::Rect(cv::Point(int(std::lround(lo.x())), int(std::lround(lo.y()))),
+                      cv::Point(int(std::lround(hi.x())) + 1, int(std::lround(hi.y())) + 1));
+  blob.centroid = camera.Project(feet + Eigen::Vector3d(0, 0, 0.5 * stature));
+  blob.area = blob.box.area();
+  return blob;
+}
+
+TEST(SegOrigin, UprightBoxAtKnownDepthIsWithinThreePercent) {
+  const double stature = 1750;
+  const Camera camera = LookingAlongY({0, -6000, 1000}, 0);
+  const Eigen::Vector3d feet(400, 0, 0);
+  const double depth = 6000;
+  const std::optional<seg::OriginCue> cue = seg::EstimateOrigin(UprightBoxBlob(camera, feet, stature, 1), camera, stature);
+  ASSERT_TRUE(cue.has_value());
+  // Paper: depth from the box height.
+  EXPECT_NEAR(cue->paper_depth_mm, depth, 0.03 * depth);
+  const Eigen::Vector3d paper_truth = feet + Eigen::Vector3d(0, 0, (1 - 5.0 / 12.0) * stature);
+  EXPECT_LT((cue->paper_origin_mm - paper_truth).norm(), 0.03 * depth) << cue->paper_origin_mm.transpose();
+  // Ground: feet on z = 0, origin at the pelvis.
+  ASSERT_TRUE(cue->ground_valid);
+  const Eigen::Vector3d pelvis = feet + Eigen::Vector3d(0, 0, 0.53 * stature);
+  EXPECT_LT((cue->ground_origin_mm - pelvis).norm(), 0.03 * depth) << cue->ground_origin_mm.transpose();
+  EXPECT_NEAR(cue->feet_mm.z(), 0, 1e-6);
+  EXPECT_NEAR(cue->apparent_stature_mm, stature, 0.03 * stature);
+  EXPECT_EQ(cue->origin_mm, cue->ground_origin_mm);
+}
+
+TEST(SegOrigin, GroundVariantHoldsUnderATiltedCamera) {
+  const double stature = 1700;
+  const Camera camera = LookingAlongY({0, -5000, 2500}, 18);
+  const Eigen::Vector3d feet(-300, 500, 0);
+  const double distance = (camera.Centre() - (feet + Eigen::Vector3d(0, 0, 900))).norm();
+  const std::optional<seg::OriginCue> cue =
+      seg::EstimateOrigin(UprightBoxBlob(camera, feet, stature, 300), camera, stature);
+  ASSERT_TRUE(cue.has_value());
+  const Eigen::Vector3d pelvis = feet + Eigen::Vector3d(0, 0, 0.53 * stature);
+  EXPECT_LT((cue->ground_origin_mm - pelvis).norm(), 0.03 * distance) << cue->ground_origin_mm.transpose();
+  EXPECT_NEAR(cue->apparent_stature_mm, stature, 0.05 * stature);
+}
+
+TEST(SegOrigin, NoCueForATinyBoxOrAFeetRayAboveTheHorizon) {
+  const Camera camera = LookingAlongY({0, -6000, 1000}, 0);
+  seg::Blob tiny;
+  tiny.box = cv::Rect(300, 200, 3, 4);
+  tiny.centroid = {301, 202};
+  EXPECT_FALSE(seg::EstimateOrigin(tiny, camera, 1750).has_value());
+  seg::Blob high;  // the box bottom above the horizon (row 240): no ground intersection
+  high.box = cv::Rect(300, 50, 20, 100);
+  high.centroid = {310, 100};
+  const std::optional<seg::OriginCue> cue = seg::EstimateOrigin(high, camera, 1750);
+  ASSERT_TRUE(cue.has_value());
+  EXPECT_FALSE(cue->ground_valid);
+  EXPECT_EQ(cue->origin_mm, cue->paper_origin_mm);
+}
+
+}  // namespace
+}  // namespace hdtrack
