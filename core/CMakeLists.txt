@@ -5,6 +5,8 @@ add_library(hdtrack_core
   src/camera.cpp
   src/log.cpp
   src/video.cpp
+  src/bvh_parse.cpp
+  src/mocap.cpp
 )
 target_include_directories(hdtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hdtrack_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})

@@ -17,11 +17,13 @@ hdtrack_add_test_suite(test_core
   test_skeleton.cpp
   test_camera.cpp
   test_video.cpp
+  test_mocap.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core)
 
 add_executable(hdtrack_bench
   bench/bench_main.cpp
+  bench/bench_mocap.cpp
 )
 target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   benchmark::benchmark Threads::Threads)
