@@ -5,6 +5,8 @@ add_library(hdtrack_core
   src/camera.cpp
   src/log.cpp
   src/video.cpp
+  src/bvh_parse.cpp
+  src/mocap.cpp
   src/track_csv.cpp
   src/projection.cpp
   src/metrics.cpp

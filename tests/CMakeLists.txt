@@ -17,6 +17,7 @@ hdtrack_add_test_suite(test_core
   test_skeleton.cpp
   test_camera.cpp
   test_video.cpp
+  test_mocap.cpp
   test_track_csv.cpp
   test_metrics.cpp
   test_gait.cpp
@@ -30,6 +31,7 @@ target_link_libraries(test_app PRIVATE hdtrack_core nlohmann_json::nlohmann_json
 
 add_executable(hdtrack_bench
   bench/bench_main.cpp
+  bench/bench_mocap.cpp
 )
 target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   benchmark::benchmark Threads::Threads)
