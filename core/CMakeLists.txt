@@ -5,7 +5,13 @@ add_library(hdtrack_core
   src/camera.cpp
   src/log.cpp
   src/video.cpp
+  src/eigenspace.cpp
+  src/mixture.cpp
+  src/hmm.cpp
+  src/hierarchical_model.cpp
+  src/model_file.cpp
 )
 target_include_directories(hdtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hdtrack_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 target_include_directories(hdtrack_core PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(hdtrack_core PRIVATE nlohmann_json::nlohmann_json)

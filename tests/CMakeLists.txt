@@ -17,8 +17,9 @@ hdtrack_add_test_suite(test_core
   test_skeleton.cpp
   test_camera.cpp
   test_video.cpp
+  test_model.cpp
 )
-target_link_libraries(test_core PRIVATE hdtrack_core)
+target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
 
 add_executable(hdtrack_bench
   bench/bench_main.cpp
