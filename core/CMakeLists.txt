@@ -10,6 +10,8 @@ add_library(hdtrack_core
   src/hmm.cpp
   src/hierarchical_model.cpp
   src/model_file.cpp
+  src/bvh_parse.cpp
+  src/mocap.cpp
   src/track_csv.cpp
   src/projection.cpp
   src/metrics.cpp
