@@ -5,6 +5,11 @@ add_library(hdtrack_core
   src/camera.cpp
   src/log.cpp
   src/video.cpp
+  src/eigenspace.cpp
+  src/mixture.cpp
+  src/hmm.cpp
+  src/hierarchical_model.cpp
+  src/model_file.cpp
   src/bvh_parse.cpp
   src/mocap.cpp
   src/track_csv.cpp
@@ -15,3 +20,4 @@ add_library(hdtrack_core
 target_include_directories(hdtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hdtrack_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 target_include_directories(hdtrack_core PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(hdtrack_core PRIVATE nlohmann_json::nlohmann_json)
