@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   std::vector<app::Command> commands = {
       // One line per subcommand, e.g. app::RegisterTrain(app),
       app::RegisterEval(app),
+      app::RegisterSegment(app),
   };
 
   try {

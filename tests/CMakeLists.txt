@@ -40,5 +40,6 @@ target_compile_definitions(hdtrack_bench PRIVATE HDTRACK_SHARED_DATA="${HDTRACK_
 
 hdtrack_add_test_suite(test_seg
   test_seg.cpp
+  test_seg_command.cpp
 )
 target_link_libraries(test_seg PRIVATE hdtrack_segmentation)

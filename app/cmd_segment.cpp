@@ -1,0 +1,305 @@
+// hdtrack segment: the background subtraction alone (SPEC section 3). One mask per frame,
+// DIR/000000.png (255 = person; shadow and highlight count as background), optional class
+// images, a per-frame table DIR/foreground.csv, and optional evaluation against truth masks
+// (Horprasert beside OpenCV's MOG2) and against a truth CSV's pelvis (the origin cues).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/video/background_segm.hpp>
+
+#include "command.h"
+#include "hdtrack/core/camera.h"
+#include "hdtrack/core/error.h"
+#include "hdtrack/core/log.h"
+#include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/video.h"
+#include "hdtrack/segmentation/evaluation.h"
+#include "hdtrack/segmentation/origin_cue.h"
+#include "hdtrack/segmentation/segmenter.h"
+#include "progress.h"
+
+namespace hdtrack::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SegmentArgs {
+  std::string video, background, out, truth_masks, camera, truth;
+  int bg_frames = 0;
+  bool classes = false, parallel = false;
+  double detection_rate = 0.999, noise_floor = 2.0, update_rate = 0, stature_mm = 0;
+  int min_blob_area = 200;
+};
+
+std::string FrameName(long frame) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06ld.png", frame);
+  return name;
+}
+
+// PNG written under a temporary name, then renamed: a mask at its final name is complete.
+void WriteImage(const fs::path& dir, long frame, const cv::Mat& image) {
+  const fs::path final_path = dir / FrameName(frame);
+  const fs::path partial = dir / ("." + FrameName(frame) + ".partial.png");
+  if (!cv::imwrite(partial.string(), image, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+    throw Error(partial.string() + ": cannot write image");
+  fs::rename(partial, final_path);
+}
+
+// Pixel scores of one method over the evaluated frames, cleaned and raw.
+struct MethodScores {
+  std::string name;
+  seg::MaskScore raw, cleaned;
+};
+
+// OpenCV's MOG2 with default parameters on the same frames, warmed up on the same
+// background, its output cleaned by the same morphology (shadows, 127, count as background).
+class Mog2Baseline {
+ public:
+  explicit Mog2Baseline(const seg::SegmenterOptions& options)
+      : mog2_(cv::createBackgroundSubtractorMOG2()), finder_(options.cleanup, options.blob) {}
+  void Warm(const cv::Mat& frame) { mog2_->apply(frame, output_); }
+  void Score(const cv::Mat& frame, const cv::Mat* truth) {
+    mog2_->apply(frame, output_);
+    raw_ = output_ == 255;
+    finder_.Find(raw_, cleaned_);
+    if (truth) {
+      scores_.raw.Add(raw_, *truth);
+      scores_.cleaned.Add(cleaned_, *truth);
+    }
+  }
+  const MethodScores& Scores() const { return scores_; }
+
+ private:
+  cv::Ptr<cv::BackgroundSubtractorMOG2> mog2_;
+  seg::BlobFinder finder_;
+  cv::Mat output_, raw_, cleaned_;
+  MethodScores scores_{"mog2", {}, {}};
+};
+
+// Warms MOG2 on the background the Horprasert model was trained on.
+void WarmMog2(Mog2Baseline& mog2, const seg::BackgroundSource& source) {
+  if (source.kind == seg::BackgroundSource::Kind::Image) {
+    const cv::Mat image = cv::imread(source.path, cv::IMREAD_COLOR);
+    for (int i = 0; i < 30; ++i) mog2.Warm(image);
+  } else if (source.kind == seg::BackgroundSource::Kind::Video) {
+    VideoReader reader(source.path);
+    cv::Mat frame;
+    while ((source.frames == 0 || reader.FramesRead() < source.frames) && reader.Read(frame)) mog2.Warm(frame);
+  }
+  // LeadingFrames: MOG2 sees those frames in the main loop, like the Horprasert model did.
+}
+
+cv::Mat ReadTruthMask(const fs::path& dir, long frame, cv::Size size) {
+  const fs::path path = dir / FrameName(frame);
+  if (!fs::exists(path)) throw Error(path.string() + ": truth mask for frame " + std::to_string(frame) + " not found");
+  const cv::Mat mask = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
+  if (mask.empty() || mask.size() != size)
+    throw Error(path.string() + ": expected a " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                " single-channel mask");
+  return mask > 127;
+}
+
+struct ErrorSummary {
+  std::vector<double> values;
+  void Add(double v) { values.push_back(v); }
+  std::string Describe() const {
+    if (values.empty()) return "no frames";
+    std::vector<double> sorted = values;
+    std::sort(sorted.begin(), sorted.end());
+    double sum = 0, sum_squares = 0;
+    for (double v : sorted) {
+      sum += v;
+      sum_squares += v * v;
+    }
+    char text[160];
+    std::snprintf(text, sizeof text, "mean %7.1f  median %7.1f  rms %7.1f  max %7.1f  (%zu frames)",
+                  sum / sorted.size(), sorted[sorted.size() / 2], std::sqrt(sum_squares / sorted.size()),
+                  sorted.back(), sorted.size());
+    return text;
+  }
+};
+
+std::map<long, Eigen::Vector3d> TruthPelvis(const std::string& path) {
+  std::map<long, Eigen::Vector3d> pelvis;
+  for (const TrackRow& row : ReadTrackCsv(path))
+    if (row.pose) pelvis[row.frame] = row.pose->col(static_cast<int>(Joint::Pelvis));
+  return pelvis;
+}
+
+void PrintScores(const std::vector<const MethodScores*>& methods, long frames, const std::string& truth_dir) {
+  std::printf("foreground F-measure over %ld frames against %s (shadows count as background)\n", frames,
+              truth_dir.c_str());
+  std::printf("%-22s %9s %9s %9s\n", "method", "precision", "recall", "F");
+  for (const MethodScores* m : methods) {
+    std::printf("%-22s %9.4f %9.4f %9.4f\n", (m->name + " (cleaned)").c_str(), m->cleaned.Precision(),
+                m->cleaned.Recall(), m->cleaned.F());
+    std::printf("%-22s %9.4f %9.4f %9.4f\n", (m->name + " (raw)").c_str(), m->raw.Precision(), m->raw.Recall(),
+                m->raw.F());
+  }
+}
+
+int RunSegment(SegmentArgs args) {
+  VideoReader video(args.video);
+  seg::BackgroundSource source;
+  if (!args.background.empty())
+    source = seg::BackgroundSource::FromPath(args.background);
+  else
+    source = seg::BackgroundSource::LeadingFrames(args.bg_frames > 0 ? args.bg_frames : 30);
+
+  std::optional<Camera> camera;
+  if (!args.camera.empty()) {
+    camera = LoadCamera(args.camera);
+    if (camera->width != video.Width() || camera->height != video.Height())
+      throw Error(args.camera + ": camera is " + std::to_string(camera->width) + "x" + std::to_string(camera->height) +
+                  ", the video " + args.video + " is " + std::to_string(video.Width()) + "x" +
+                  std::to_string(video.Height()));
+    if (!(args.stature_mm >= 500 && args.stature_mm <= 2500))
+      throw Error("--stature-mm " + std::to_string(args.stature_mm) + ": expected the person's height, 500-2500 mm");
+  }
+  std::map<long, Eigen::Vector3d> truth_pelvis;
+  if (!args.truth.empty()) {
+    if (!camera) throw Error("--truth needs --camera and --stature-mm (the origin cues need the calibration)");
+    truth_pelvis = TruthPelvis(args.truth);
+  }
+
+  seg::SegmenterOptions options;
+  options.model.detection_rate = args.detection_rate;
+  options.model.image_noise_sigma = args.noise_floor;
+  options.blob.min_area = args.min_blob_area;
+  options.classes = args.classes;
+  options.parallel = args.parallel;
+  options.update_rate = args.update_rate;
+  LogInfo("segment: training the background model on " + source.Describe(args.video));
+  seg::Segmenter segmenter = seg::MakeSegmenter(source, args.video, options);
+  const seg::Thresholds& t = segmenter.Model().GetThresholds();
+  LogVerbose("segment: thresholds tau_CD " + std::to_string(t.tau_cd) + ", tau_alpha " +
+             std::to_string(t.tau_alpha_low) + " .. " + std::to_string(t.tau_alpha_high));
+
+  const fs::path out(args.out);
+  fs::create_directories(out);
+  if (args.classes) fs::create_directories(out / "classes");
+  std::string header = "frame,fraction,person,blob_x,blob_y,box_x,box_y,box_w,box_h,area";
+  if (camera) header += ",paper_x,paper_y,paper_z,ground_x,ground_y,ground_z,ground_valid,apparent_stature";
+  FlushedCsvFile table((out / "foreground.csv").string(), header);
+
+  const bool evaluate = !args.truth_masks.empty();
+  const long first_scored = source.kind == seg::BackgroundSource::Kind::LeadingFrames ? source.frames : 0;
+  MethodScores horprasert{"horprasert", {}, {}};
+  std::optional<Mog2Baseline> mog2;
+  if (evaluate) {
+    mog2.emplace(options);
+    WarmMog2(*mog2, source);
+  }
+  ErrorSummary paper_error, ground_error;
+
+  Progress progress("segment", video.FrameCountHint());
+  cv::Mat frame, colour;
+  double segment_seconds = 0;
+  char cells[512];
+  while (video.Read(frame)) {
+    const long index = video.FramesRead() - 1;
+    const auto start = std::chrono::steady_clock::now();
+    const seg::SegmentResult& result = segmenter.Segment(frame);
+    segment_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    WriteImage(out, index, result.foreground);
+    if (args.classes) {
+      seg::ColouriseClasses(result.classes, colour);
+      WriteImage(out / "classes", index, colour);
+    }
+    std::string row = std::to_string(index);
+    std::snprintf(cells, sizeof cells, ",%.6f", result.foreground_fraction);
+    row += cells;
+    if (result.person) {
+      const seg::Blob& b = *result.person;
+      std::snprintf(cells, sizeof cells, ",1,%.2f,%.2f,%d,%d,%d,%d,%d", b.centroid.x(), b.centroid.y(), b.box.x,
+                    b.box.y, b.box.width, b.box.height, b.area);
+      row += cells;
+    } else {
+      row += ",0,,,,,,,";
+    }
+    if (camera) {
+      const std::optional<seg::OriginCue> cue =
+          result.person ? seg::EstimateOrigin(*result.person, *camera, args.stature_mm) : std::nullopt;
+      if (cue) {
+        std::snprintf(cells, sizeof cells, ",%.1f,%.1f,%.1f,%.1f,%.1f,%.1f,%d,%.1f", cue->paper_origin_mm.x(),
+                      cue->paper_origin_mm.y(), cue->paper_origin_mm.z(), cue->ground_origin_mm.x(),
+                      cue->ground_origin_mm.y(), cue->ground_origin_mm.z(), cue->ground_valid ? 1 : 0,
+                      cue->apparent_stature_mm);
+        row += cells;
+        const auto truth = truth_pelvis.find(index);
+        if (truth != truth_pelvis.end()) {
+          paper_error.Add((cue->paper_origin_mm - truth->second).norm());
+          if (cue->ground_valid) ground_error.Add((cue->ground_origin_mm - truth->second).norm());
+        }
+      } else {
+        row += ",,,,,,,,";
+      }
+    }
+    table.WriteLine(row);
+    if (evaluate) {
+      const bool scored = index >= first_scored;
+      const cv::Mat truth = scored ? ReadTruthMask(args.truth_masks, index, frame.size()) : cv::Mat();
+      if (scored) {
+        horprasert.raw.Add(result.raw_foreground, truth);
+        horprasert.cleaned.Add(result.foreground, truth);
+      }
+      mog2->Score(frame, scored ? &truth : nullptr);
+    }
+    progress.Update(index + 1);
+  }
+  progress.Finish();
+  if (video.EndedEarly())
+    LogWarning(args.video + ": video ends at frame " + std::to_string(video.FramesRead()) + " of " +
+               std::to_string(video.FrameCountHint()) + " (truncated?)");
+  table.Close();
+  const long frames = video.FramesRead();
+  LogInfo("segment: " + std::to_string(frames) + " masks in " + out.string() + ", segmentation " +
+          std::to_string(static_cast<int>(frames / std::max(segment_seconds, 1e-9))) +
+          " frames/s (classification and cleanup, " + (args.parallel ? "thread pool" : "one thread") + ")");
+  if (evaluate) PrintScores({&horprasert, &mog2->Scores()}, frames - first_scored, args.truth_masks);
+  if (!truth_pelvis.empty()) {
+    std::printf("origin cue error against the truth pelvis (mm)\n");
+    std::printf("  paper (5/12 of box, depth from stature): %s\n", paper_error.Describe().c_str());
+    std::printf("  ground (feet on z = 0, pelvis above):    %s\n", ground_error.Describe().c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command RegisterSegment(CLI::App& app) {
+  auto args = std::make_shared<SegmentArgs>();
+  CLI::App* cli = app.add_subcommand("segment", "Background subtraction alone (Horprasert et al. 1999): one mask per frame");
+  cli->add_option("--video", args->video, "Input video")->required();
+  auto* background = cli->add_option("--background", args->background,
+                                     "Empty scene: an image, or a video whose frames train the model");
+  auto* bg_frames = cli->add_option("--bg-frames", args->bg_frames,
+                                    "The first N frames of the input video are the empty scene (default 30)");
+  background->excludes(bg_frames);
+  cli->add_option("--out", args->out, "Output folder: 000000.png, ... and foreground.csv")->required();
+  cli->add_flag("--classes", args->classes, "Also write colour class images to OUT/classes/ "
+                "(black background, white foreground, blue shadow, yellow highlight)");
+  cli->add_option("--detection-rate", args->detection_rate,
+                  "Share of training pixels each threshold keeps as background (default 0.999)");
+  cli->add_option("--min-blob-area", args->min_blob_area, "Smallest person blob, pixels (default 200)");
+  cli->add_option("--noise-floor", args->noise_floor,
+                  "Noise (grey levels) assumed with a background image (default 2; raised to the first frame's)");
+  cli->add_option("--update-rate", args->update_rate, "Slow update of background pixels' mean per frame (default 0)");
+  cli->add_flag("--parallel", args->parallel, "Classify over all cores");
+  cli->add_option("--truth-masks", args->truth_masks,
+                  "Folder of truth masks (000000.png, ...): print F-measures of this and of OpenCV's MOG2");
+  cli->add_option("--camera", args->camera, "camera.yml: add the origin cues (world mm) to foreground.csv");
+  cli->add_option("--stature-mm", args->stature_mm, "The person's height in mm (with --camera)");
+  cli->add_option("--truth", args->truth, "Truth CSV (synth --truth): print the origin cues' error against the pelvis");
+  return {cli, [args] { return RunSegment(*args); }};
+}
+
+}  // namespace hdtrack::app
