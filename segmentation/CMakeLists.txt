@@ -3,6 +3,7 @@ add_library(hdtrack_segmentation
   src/background_model.cpp
   src/classify_dispatch.cpp
   src/blob.cpp
+  src/components.cpp
   src/origin_cue.cpp
   src/segmenter.cpp
   src/evaluation.cpp

@@ -32,6 +32,7 @@ target_link_libraries(test_app PRIVATE hdtrack_core nlohmann_json::nlohmann_json
 add_executable(hdtrack_bench
   bench/bench_main.cpp
   bench/bench_mocap.cpp
+  bench/bench_seg.cpp
 )
 target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   benchmark::benchmark Threads::Threads)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <random>
+#include <tuple>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -12,6 +13,7 @@
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/video.h"
 #include "hdtrack/segmentation/background_model.h"
+#include "hdtrack/segmentation/components.h"
 #include "hdtrack/segmentation/evaluation.h"
 #include "hdtrack/segmentation/origin_cue.h"
 #include "hdtrack/segmentation/segmenter.h"
@@ -191,6 +193,46 @@ TEST(SegSegmenter, FindsThePersonAndLeavesTheShadowOut) {
     EXPECT_GT(cv::countNonZero(result.classes == static_cast<int>(PixelClass::Shadow)), 500);
   }
   EXPECT_GT(score.F(), 0.95) << "precision " << score.Precision() << " recall " << score.Recall();
+}
+
+// The run-length labelling against OpenCV's: same components, areas, boxes and centroids.
+TEST(SegBlob, ComponentsMatchOpenCv) {
+  std::mt19937 rng(13);
+  cv::Mat mask = cv::Mat::zeros(kSize, CV_8U);
+  cv::Mat speckle(kSize, CV_8U);
+  cv::RNG(rng()).fill(speckle, cv::RNG::UNIFORM, 0, 256);
+  mask.setTo(255, speckle > 235);                                // isolated pixels and small clusters
+  cv::ellipse(mask, {160, 120}, {40, 90}, 20, 0, 360, 255, cv::FILLED);
+  cv::line(mask, {0, 0}, {319, 239}, 255, 1);                    // a diagonal: 8-connected only
+  cv::rectangle(mask, cv::Rect(300, 0, 20, 240), 255, cv::FILLED);  // touching the right edge
+  cv::Mat labels, stats, centroids;
+  const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  seg::ComponentLabeller labeller;
+  std::vector<seg::Component> ours = labeller.Label(mask);
+  ASSERT_EQ(static_cast<int>(ours.size()), count - 1);
+  auto key = [](const cv::Rect& b, int area) { return std::make_tuple(b.y, b.x, b.width, b.height, area); };
+  std::vector<std::tuple<int, int, int, int, int>> a, b;
+  std::vector<std::pair<double, double>> ca, cb;
+  for (const seg::Component& c : ours) a.push_back(key(c.box, c.area));
+  for (int l = 1; l < count; ++l)
+    b.push_back(key(cv::Rect(stats.at<int>(l, 0), stats.at<int>(l, 1), stats.at<int>(l, 2), stats.at<int>(l, 3)),
+                    stats.at<int>(l, cv::CC_STAT_AREA)));
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  EXPECT_EQ(a, b);
+  for (const seg::Component& c : ours) ca.emplace_back(std::round(c.centroid.x() * 1e6), std::round(c.centroid.y() * 1e6));
+  for (int l = 1; l < count; ++l)
+    cb.emplace_back(std::round(centroids.at<double>(l, 0) * 1e6), std::round(centroids.at<double>(l, 1) * 1e6));
+  std::sort(ca.begin(), ca.end());
+  std::sort(cb.begin(), cb.end());
+  EXPECT_EQ(ca, cb);
+  // Erasing a component clears exactly its pixels.
+  const int biggest = static_cast<int>(std::max_element(ours.begin(), ours.end(), [](auto& x, auto& y) {
+                                         return x.area < y.area;
+                                       }) - ours.begin());
+  const int before = cv::countNonZero(mask);
+  labeller.Erase(biggest, mask);
+  EXPECT_EQ(cv::countNonZero(mask), before - ours[biggest].area);
 }
 
 TEST(SegBlob, NearestToThePreviousBlobWinsOverALargerOne) {

@@ -421,6 +421,8 @@ cv::Vec3d EstimateNoiseSigma(const cv::Mat& background_bgr, const cv::Mat& frame
   return sigma;
 }
 
+const char* ClassifierInstructionSet() { return detail::ClassifyKernelIsa(); }
+
 void ColouriseClasses(const cv::Mat& classes, cv::Mat& colour_bgr) {
   static const cv::Mat lut = [] {
     cv::Mat table(1, 256, CV_8UC3, cv::Scalar(255, 0, 255));  // magenta: not a class code

@@ -140,6 +140,9 @@ BackgroundModel BackgroundFromImage(const cv::Mat& image_bgr, const ModelOptions
 // of the residuals about their median, insensitive to the person covering part of the frame).
 cv::Vec3d EstimateNoiseSigma(const cv::Mat& background_bgr, const cv::Mat& frame_bgr);
 
+// The instruction set the classification loop runs with on this CPU ("avx512", "avx2", "sse4.2").
+const char* ClassifierInstructionSet();
+
 // Colour image of PixelClass codes: background black, foreground white, shadow blue,
 // highlight yellow.
 void ColouriseClasses(const cv::Mat& classes, cv::Mat& colour_bgr);

@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "hdtrack/segmentation/components.h"
+
 namespace hdtrack::seg {
 
 struct CleanupOptions {
@@ -49,7 +51,8 @@ class BlobFinder {
  private:
   CleanupOptions cleanup_;
   BlobOptions blob_;
-  cv::Mat open_kernel_, close_kernel_, scratch_, labels_, stats_, centroids_;
+  cv::Mat open_kernel_, close_kernel_, scratch_;
+  ComponentLabeller labeller_;
   std::vector<unsigned char> merged_;  // per component, while merging fragments
   std::optional<Blob> previous_;
 };
