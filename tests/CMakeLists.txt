@@ -17,12 +17,13 @@ hdtrack_add_test_suite(test_core
   test_skeleton.cpp
   test_camera.cpp
   test_video.cpp
+  test_model.cpp
   test_mocap.cpp
   test_track_csv.cpp
   test_metrics.cpp
   test_gait.cpp
 )
-target_link_libraries(test_core PRIVATE hdtrack_core)
+target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
 
 hdtrack_add_test_suite(test_app
   test_cmd_eval.cpp
