@@ -72,10 +72,10 @@ TEST(BodyModel, ConesSitOnTheLandmarksWithRadiiFromStature) {
   EXPECT_DOUBLE_EQ(thigh.r1, shape.ratios.knee * 1600);
   const Cone& chest = body.cones[static_cast<int>(BodyPiece::Chest)];
   EXPECT_EQ(chest.p1, Eigen::Vector3d(pose.col(J(Joint::Neck))));
-  const Eigen::Vector3d neck = pose.col(J(Joint::Neck)), head = pose.col(J(Joint::Head));
-  EXPECT_NEAR((body.head.centre - neck).norm(), shape.ratios.head_centre_above_neck * 1600, 1e-9);
-  EXPECT_NEAR((body.head.centre - neck).normalized().dot((head - neck).normalized()), 1, 1e-12);
+  EXPECT_EQ(body.head.centre, Eigen::Vector3d(pose.col(J(Joint::Head))));
   EXPECT_DOUBLE_EQ(body.head.radius, shape.ratios.head_radius * 1600);
+  const Cone& neck = body.cones[static_cast<int>(BodyPiece::Neck)];
+  EXPECT_EQ(neck.p1, body.head.centre);
   // The hand continues the forearm.
   const Cone& hand = body.cones[static_cast<int>(BodyPiece::RHand)];
   const Eigen::Vector3d forearm = pose.col(J(Joint::RWrist)) - pose.col(J(Joint::RElbow));

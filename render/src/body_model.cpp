@@ -52,8 +52,7 @@ void BuildBody(const Pose& pose, const BodyShape& shape, BodyGeometry& body) {
   cone(BodyPiece::HipGirdle, at(Joint::LHip), k.hip_girdle, at(Joint::RHip), k.hip_girdle);
   cone(BodyPiece::ShoulderGirdle, at(Joint::LShoulder), k.shoulder_girdle, at(Joint::RShoulder), k.shoulder_girdle);
 
-  const Eigen::Vector3d head_dir = Direction(at(Joint::Neck), at(Joint::Head));
-  body.head.centre = at(Joint::Neck) + head_dir * (k.head_centre_above_neck * s);
+  body.head.centre = at(Joint::Head);
   body.head.radius = k.head_radius * s;
   cone(BodyPiece::Neck, at(Joint::Neck), k.neck, body.head.centre, k.neck);
 

@@ -26,9 +26,9 @@ struct BodyRatios {
   double hip_girdle = 0.050;       // radius of the l_hip - r_hip cone (hip width ~ 0.19 stature)
   double shoulder_girdle = 0.034;  // radius of the l_shoulder - r_shoulder cone
   double neck = 0.028;
-  // Head sphere: its centre lies on the neck -> head direction at this distance from the
-  // neck landmark (so it does not matter where along the head the `head` landmark sits).
-  double head_radius = 0.062, head_centre_above_neck = 0.095;
+  // Head sphere centred on the `head` landmark, which core/mocap.h and core/gait.h
+  // place at the head's centre (about 0.94 of stature), so the sphere reaches the stature.
+  double head_radius = 0.06;
 };
 
 struct BodyShape {
