@@ -7,6 +7,9 @@ add_library(hdtrack_render
   src/gl.cpp
   src/polygon_gl.cpp
   src/silhouette.cpp
+  src/shaded.cpp
+  src/overlay.cpp
+  src/view_camera.cpp
 )
 target_include_directories(hdtrack_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hdtrack_render PUBLIC hdtrack_core PRIVATE PkgConfig::OSMESA Threads::Threads)

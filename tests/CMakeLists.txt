@@ -27,13 +27,15 @@ target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_jso
 
 hdtrack_add_test_suite(test_render
   test_render_silhouette.cpp
+  test_render_shaded.cpp
 )
 target_link_libraries(test_render PRIVATE hdtrack_render)
 
 hdtrack_add_test_suite(test_app
   test_cmd_eval.cpp
+  test_cmd_synth.cpp
 )
-target_link_libraries(test_app PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
+target_link_libraries(test_app PRIVATE hdtrack_core hdtrack_render nlohmann_json::nlohmann_json)
 
 add_executable(hdtrack_bench
   bench/bench_main.cpp

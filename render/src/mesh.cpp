@@ -9,10 +9,9 @@ namespace {
 
 constexpr double kTwoPi = 2 * std::numbers::pi;
 
-void AddVertex(BodyMesh& mesh, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double angle, double along,
+void AddVertex(BodyMesh& mesh, const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Eigen::Vector3d& local,
                int piece) {
-  mesh.vertices.push_back({p.cast<float>(), n.normalized().cast<float>(),
-                           Eigen::Vector2f(static_cast<float>(angle), static_cast<float>(along)), piece});
+  mesh.vertices.push_back({p.cast<float>(), n.normalized().cast<float>(), local.cast<float>(), piece});
 }
 
 void AddQuad(BodyMesh& mesh, uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
@@ -37,7 +36,8 @@ void TessellateCone(const Cone& cone, int piece, int around, int rings, BodyMesh
     for (int k = 0; k <= around; ++k) {
       const double t = kTwoPi * k / around;
       const Eigen::Vector3d e = std::cos(t) * u + std::sin(t) * v;
-      AddVertex(mesh, centre + radius * e, e + slope * a, t, l * length, piece);
+      AddVertex(mesh, centre + radius * e, e + slope * a,
+                {radius * std::cos(t), radius * std::sin(t), l * length}, piece);
     }
   }
   const uint32_t row = around + 1;
@@ -52,10 +52,11 @@ void TessellateCone(const Cone& cone, int piece, int around, int rings, BodyMesh
     const double radius = end == 0 ? cone.r0 : cone.r1;
     const Eigen::Vector3d normal = end == 0 ? -a : a;
     const uint32_t hub = static_cast<uint32_t>(mesh.vertices.size());
-    AddVertex(mesh, centre, normal, 0, end * length, piece);
+    AddVertex(mesh, centre, normal, {0, 0, end * length}, piece);
     for (int k = 0; k <= around; ++k) {
       const double t = kTwoPi * k / around;
-      AddVertex(mesh, centre + radius * (std::cos(t) * u + std::sin(t) * v), normal, t, end * length + radius, piece);
+      AddVertex(mesh, centre + radius * (std::cos(t) * u + std::sin(t) * v), normal,
+                {radius * std::cos(t), radius * std::sin(t), end * length}, piece);
     }
     for (int k = 0; k < around; ++k) mesh.indices.insert(mesh.indices.end(), {hub, hub + 1 + k, hub + 2 + k});
   }
@@ -69,7 +70,7 @@ void TessellateSphere(const Sphere& sphere, int piece, int around, BodyMesh& mes
     for (int k = 0; k <= around; ++k) {
       const double t = kTwoPi * k / around;
       const Eigen::Vector3d n(std::sin(polar) * std::cos(t), std::sin(polar) * std::sin(t), std::cos(polar));
-      AddVertex(mesh, sphere.centre + sphere.radius * n, n, t, sphere.radius * polar, piece);
+      AddVertex(mesh, sphere.centre + sphere.radius * n, n, sphere.radius * n, piece);
     }
   }
   const uint32_t row = around + 1;

@@ -14,7 +14,7 @@ inline constexpr int kHeadPiece = kNumCones;  // piece index of the head sphere 
 struct MeshVertex {
   Eigen::Vector3f position;  // world mm
   Eigen::Vector3f normal;    // unit, outward
-  Eigen::Vector2f surface;   // (angle around in radians, distance along in mm): a texture frame fixed to the piece
+  Eigen::Vector3f local;     // mm in the piece's own frame (moves with it): where surface texture is looked up
   int piece = 0;             // BodyPiece index, or kHeadPiece
 };
 

@@ -1,0 +1,354 @@
+// hdtrack synth: the test-data generator (SPEC section 3). A shaded cone-and-sphere
+// figure driven by a BVH walk, filmed by a calibrated or placed camera over a
+// background, written as video, truth CSV, 2D landmarks, per-frame masks, the camera
+// and the clean background.
+//
+// Placement: the motion stays where core/mocap.h puts it (ground z = 0, heading kept);
+// --stature-mm scales every coordinate by stature / clip stature about the world
+// origin (the ground stays at z = 0). --view places the camera (render/view_camera.h).
+// Same --seed, same frames: the procedural background, the surface texture and the
+// per-frame sensor noise (Gaussian, SIGMA grey levels, seeded by seed and frame) all
+// derive from it.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "hdtrack/core/camera.h"
+#include "hdtrack/core/error.h"
+#include "hdtrack/core/log.h"
+#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/video.h"
+#include "hdtrack/render/shaded.h"
+#include "hdtrack/render/view_camera.h"
+#include "progress.h"
+
+namespace hdtrack::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SynthArgs {
+  std::string mocap, mapping, camera, view, size = "640x480", background, out, truth, landmarks2d, masks, png_frames,
+      camera_out, background_out;
+  double fps = 30, stature_mm = 0, noise = 0, texture = 0.15, mocap_scale = 0, shadow_darkness = 0.5;
+  bool shadow = false;
+  unsigned seed = 1;
+  int frames = 0, antialias = 2;
+};
+
+std::string FrameName(long frame) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06ld.png", frame);
+  return name;
+}
+
+// PNG written under a temporary name, then renamed: a file at its final name is complete.
+void WritePng(const fs::path& path, const cv::Mat& image) {
+  const fs::path partial = path.parent_path() / ("." + path.filename().string() + ".partial.png");
+  if (!cv::imwrite(partial.string(), image, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+    throw Error(partial.string() + ": cannot write image");
+  fs::rename(partial, path);
+}
+
+cv::Size ParseSize(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  std::istringstream in(text);
+  if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || (in >> extra) || w < 16 || h < 16 || w > 8192 || h > 8192)
+    throw Error("--size '" + text + "': expected WIDTHxHEIGHT, e.g. 640x480 (16..8192)");
+  return {w, h};
+}
+
+bool HasExtension(const std::string& path, std::initializer_list<const char*> extensions) {
+  std::string ext = fs::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(c));
+  for (const char* e : extensions)
+    if (ext == e) return true;
+  return false;
+}
+
+bool IsVideoPath(const std::string& path) { return HasExtension(path, {".mp4", ".avi", ".mov", ".mkv", ".m4v"}); }
+
+// "#RRGGBB", "R,G,B" or a name -> BGR; empty when the text is none of these.
+std::optional<cv::Vec3b> ParseColour(const std::string& text) {
+  if (text.size() == 7 && text[0] == '#') {
+    unsigned value = 0;
+    if (std::sscanf(text.c_str() + 1, "%6x", &value) == 1)
+      return cv::Vec3b(value & 0xff, (value >> 8) & 0xff, (value >> 16) & 0xff);
+  }
+  int r = 0, g = 0, b = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%d,%d,%d%c", &r, &g, &b, &tail) == 3 && r >= 0 && g >= 0 && b >= 0 && r < 256 &&
+      g < 256 && b < 256)
+    return cv::Vec3b(b, g, r);
+  static const std::pair<const char*, cv::Vec3b> kNames[] = {
+      {"black", {0, 0, 0}},   {"white", {255, 255, 255}}, {"grey", {128, 128, 128}}, {"gray", {128, 128, 128}},
+      {"green", {60, 150, 60}}, {"blue", {160, 90, 40}},  {"beige", {180, 200, 215}}};
+  for (const auto& [name, bgr] : kNames)
+    if (text == name) return bgr;
+  return std::nullopt;
+}
+
+// A seeded empty scene: a wall above the horizon and a floor below it, both with soft
+// blotches of colour (low-frequency noise) so that segmentation has texture to cope with.
+cv::Mat ProceduralBackground(cv::Size size, const Camera& camera, unsigned seed) {
+  cv::RNG rng(0x9E3779B9u ^ seed);
+  cv::Mat image(size, CV_32FC3);
+  // Horizon: where the level plane through the camera centre meets the image.
+  const Eigen::Vector3d ahead = camera.Centre() + 1e6 * Eigen::Vector3d(camera.rotation(2, 0), camera.rotation(2, 1), 0);
+  const double horizon = std::clamp(camera.Project(ahead).y(), 0.0, static_cast<double>(size.height));
+  const cv::Vec3f wall(175, 185, 195), floor(120, 135, 150);
+  for (int r = 0; r < size.height; ++r) {
+    const bool below = r >= horizon;
+    const float t = below ? static_cast<float>((r - horizon) / std::max(1.0, size.height - horizon)) : 0;
+    const cv::Vec3f base = below ? floor * (0.85f + 0.3f * t) : wall * (0.9f + 0.1f * static_cast<float>(r / std::max(1.0, horizon)));
+    for (int c = 0; c < size.width; ++c) image.at<cv::Vec3f>(r, c) = base;
+  }
+  // Blotches: mostly brightness, a little colour, a few tens of pixels across.
+  const cv::Size coarse(std::max(4, size.width / 24), std::max(4, size.height / 24));
+  cv::Mat brightness(coarse, CV_32F), tint(coarse, CV_32FC3);
+  rng.fill(brightness, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(14));
+  rng.fill(tint, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(4));
+  cv::Mat blotches;
+  cv::merge(std::vector<cv::Mat>(3, brightness), blotches);
+  blotches += tint;
+  cv::resize(blotches, blotches, size, 0, 0, cv::INTER_CUBIC);
+  cv::GaussianBlur(blotches, blotches, cv::Size(0, 0), std::max(1.5, size.width / 160.0));
+  image += blotches;
+  cv::Mat out;
+  image.convertTo(out, CV_8UC3);
+  return out;
+}
+
+// The empty scene, frame by frame: a fixed image (given, a colour or procedural) or a
+// video's frames, resized to the output size, looping when the video is shorter.
+class Background {
+ public:
+  Background(const std::string& spec, cv::Size size, const Camera& camera, unsigned seed) : size_(size) {
+    if (spec.empty()) {
+      still_ = ProceduralBackground(size, camera, seed);
+      description_ = "procedural (seed " + std::to_string(seed) + ")";
+    } else if (fs::exists(spec) && IsVideoPath(spec)) {
+      video_path_ = spec;
+      reader_ = std::make_unique<VideoReader>(spec);
+      description_ = "video " + spec;
+    } else if (fs::exists(spec)) {
+      still_ = cv::imread(spec, cv::IMREAD_COLOR);
+      if (still_.empty()) throw Error(spec + ": --background is neither a readable image nor a video");
+      description_ = "image " + spec;
+      Fit(still_);
+    } else if (const auto colour = ParseColour(spec)) {
+      still_ = cv::Mat(size, CV_8UC3, cv::Scalar((*colour)[0], (*colour)[1], (*colour)[2]));
+      description_ = "colour " + spec;
+    } else {
+      throw Error("--background '" + spec + "': not an existing image or video file, and not a colour "
+                  "(#RRGGBB, R,G,B or black|white|grey|green|blue|beige)");
+    }
+  }
+
+  const cv::Mat& Next() {
+    if (!reader_) return still_;
+    if (!reader_->Read(frame_)) {
+      if (reader_->FramesRead() == 0) throw Error(video_path_ + ": the background video has no frames");
+      reader_ = std::make_unique<VideoReader>(video_path_);  // loop
+      if (!reader_->Read(frame_)) throw Error(video_path_ + ": cannot reread the background video");
+    }
+    Fit(frame_);
+    return frame_;
+  }
+  const std::string& Description() const { return description_; }
+
+ private:
+  void Fit(cv::Mat& image) const {
+    if (image.size() != size_) cv::resize(image, image, size_, 0, 0, cv::INTER_AREA);
+  }
+  cv::Size size_;
+  cv::Mat still_, frame_;
+  std::string video_path_, description_;
+  std::unique_ptr<VideoReader> reader_;
+};
+
+// Per-frame sensor noise, a function of (seed, frame) only.
+void AddNoise(cv::Mat& frame, double sigma, unsigned seed, long index, cv::Mat& noise) {
+  if (sigma <= 0) return;
+  cv::RNG rng((static_cast<uint64_t>(seed) << 32) ^ (0x85EBCA6Bu * static_cast<uint64_t>(index + 1)));
+  noise.create(frame.size(), CV_16SC3);
+  rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(sigma));
+  cv::Mat sum;
+  frame.convertTo(sum, CV_16SC3);
+  sum += noise;
+  sum.convertTo(frame, CV_8UC3);
+}
+
+int RunSynth(const SynthArgs& args) {
+  MocapOptions mocap_options;
+  mocap_options.mm_per_unit = args.mocap_scale;
+  mocap_options.mapping_file = args.mapping;
+  mocap_options.target_fps = args.fps;
+  MocapClip clip = LoadBvhClip(args.mocap, mocap_options);
+  if (clip.poses.empty()) throw Error(args.mocap + ": no frames");
+  if (args.frames > 0 && static_cast<size_t>(args.frames) < clip.poses.size()) clip.poses.resize(args.frames);
+
+  double stature = clip.stature_mm;
+  if (args.stature_mm > 0) {
+    if (args.stature_mm < kMinStatureMm || args.stature_mm > kMaxStatureMm)
+      throw Error("--stature-mm " + std::to_string(args.stature_mm) + ": expected an adult stature in " +
+                  std::to_string(static_cast<int>(kMinStatureMm)) + ".." + std::to_string(static_cast<int>(kMaxStatureMm)) +
+                  " mm");
+    const double scale = args.stature_mm / clip.stature_mm;
+    for (Pose& pose : clip.poses) pose *= scale;
+    stature = args.stature_mm;
+  }
+
+  Camera camera;
+  if (!args.camera.empty()) {
+    camera = LoadCamera(args.camera);
+    LogInfo("camera: " + args.camera + " (" + std::to_string(camera.width) + "x" + std::to_string(camera.height) + ")");
+  } else {
+    const cv::Size size = ParseSize(args.size);
+    const render::ViewPlacement placement =
+        render::PlaceViewCamera(render::ParseViewAngle(args.view.empty() ? "side" : args.view), clip.poses, size.width,
+                                size.height, stature);
+    camera = placement.camera;
+    char line[256];
+    std::snprintf(line, sizeof line, "camera: %s view, %.2f m from the walk's centre, f = %.0f px, figure %.0f %% of the "
+                  "image height there", args.view.empty() ? "side" : args.view.c_str(), placement.distance_mm / 1000,
+                  camera.fx, 100 * placement.figure_fraction);
+    LogInfo(line);
+    if (placement.figure_fraction < 0.59)
+      LogInfo("note: the walk is too long for a 60 % figure in this view; the figure is smaller so that every frame "
+              "stays in view (--frames renders part of the walk)");
+  }
+  const cv::Size size(camera.width, camera.height);
+
+  render::ShadingOptions shading;
+  shading.shadow = args.shadow;
+  shading.texture = args.texture;
+  shading.texture_seed = args.seed;
+  shading.supersampling = args.antialias;
+  render::BodyShape shape;
+  shape.stature_mm = stature;
+  render::ShadedRenderer renderer(camera, shape, shading);
+  Background background(args.background, size, camera, args.seed);
+
+  if (!args.masks.empty()) fs::create_directories(args.masks);
+  if (!args.png_frames.empty()) fs::create_directories(args.png_frames);
+  VideoWriter video(args.out, args.fps, size);
+  TrackCsvWriter truth(args.truth);
+  std::optional<LandmarksCsvWriter> landmarks;
+  if (!args.landmarks2d.empty()) landmarks.emplace(args.landmarks2d);
+  std::unique_ptr<VideoWriter> background_video;
+  if (!args.background_out.empty() && IsVideoPath(args.background_out))
+    background_video = std::make_unique<VideoWriter>(args.background_out, args.fps, size);
+
+  LogInfo("motion: " + args.mocap + " (" + clip.convention + ", " + std::to_string(clip.poses.size()) + " frames at " +
+          std::to_string(static_cast<int>(std::lround(args.fps))) + " fps, stature " +
+          std::to_string(static_cast<int>(std::lround(stature))) + " mm); background: " + background.Description());
+
+  render::ShadedLayers layers;
+  cv::Mat frame, clean_first, noise, empty_scene;
+  Progress progress("synth", static_cast<long>(clip.poses.size()));
+  for (size_t k = 0; k < clip.poses.size(); ++k) {
+    const long index = static_cast<long>(k);
+    const Pose& pose = clip.poses[k];
+    const cv::Mat& scene = background.Next();
+    if (k == 0) clean_first = scene.clone();
+    if (background_video) {
+      scene.copyTo(empty_scene);
+      AddNoise(empty_scene, args.noise, args.seed ^ 0x5bd1e995u, index, noise);
+      background_video->Write(empty_scene);
+    }
+    renderer.Render(pose, layers);
+    render::ShadedRenderer::Composite(scene, layers, args.shadow ? args.shadow_darkness : 0, frame);
+    AddNoise(frame, args.noise, args.seed, index, noise);
+    video.Write(frame);
+    if (!args.png_frames.empty()) WritePng(fs::path(args.png_frames) / FrameName(index), frame);
+    if (!args.masks.empty()) WritePng(fs::path(args.masks) / FrameName(index), layers.Mask());
+
+    TrackRow row;
+    row.frame = index;
+    row.time_s = index / args.fps;
+    row.status = TrackStatus::Ok;
+    row.pose = pose;
+    truth.Write(row);
+    if (landmarks) {
+      LandmarkRow lm;
+      lm.frame = index;
+      for (int j = 0; j < kNumJoints; ++j) lm.uv.col(j) = camera.Project(pose.col(j));
+      landmarks->Write(lm);
+    }
+    progress.Update(index + 1);
+  }
+  progress.Finish();
+  video.Close();
+  truth.Close();
+  if (landmarks) landmarks->Close();
+  if (background_video) background_video->Close();
+  if (!args.camera_out.empty()) SaveCamera(camera, args.camera_out);
+  if (!args.background_out.empty() && !background_video) WritePng(args.background_out, clean_first);
+  LogInfo("wrote " + video.FinalPath() + ", " + args.truth + (args.masks.empty() ? "" : ", masks in " + args.masks));
+  return 0;
+}
+
+}  // namespace
+
+Command RegisterSynth(CLI::App& app) {
+  auto args = std::make_shared<SynthArgs>();
+  CLI::App* cli = app.add_subcommand(
+      "synth", "Render a shaded cone-and-sphere figure driven by a BVH walk over a background: video, truth CSV, "
+               "2D landmarks, masks, camera and clean background (the test-data generator)");
+  cli->add_option("--mocap", args->mocap, "BVH walk (CMU, Bandai Namco, Mixamo, LAFAN1 or --mapping)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cli->add_option("--mapping", args->mapping, "Joint-name mapping file for other BVH conventions")
+      ->check(CLI::ExistingFile);
+  cli->add_option("--mocap-scale", args->mocap_scale, "Millimetres per BVH unit (default: detected from stature)")
+      ->check(CLI::PositiveNumber);
+  auto* camera = cli->add_option("--camera", args->camera, "camera.yml to film with (its image size is used)")
+                     ->check(CLI::ExistingFile);
+  cli->add_option("--view", args->view, "Place a camera: side, front or oblique:DEG (default side)")->excludes(camera);
+  cli->add_option("--size", args->size, "Image size WIDTHxHEIGHT with --view")->capture_default_str();
+  cli->add_option("--fps", args->fps, "Frames per second (the motion is resampled)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 240.0));
+  cli->add_option("--frames", args->frames, "Render only the first N frames (0 = all)")->check(CLI::NonNegativeNumber);
+  cli->add_option("--stature-mm", args->stature_mm, "Scale the motion uniformly to this stature");
+  cli->add_option("--background", args->background,
+                  "Empty scene: an image, a video, or a colour (#RRGGBB, R,G,B, or a name); default procedural");
+  cli->add_option("--noise", args->noise, "Gaussian sensor noise, sigma in grey levels")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  cli->add_option("--texture", args->texture, "Surface texture contrast on the figure (0 = flat colours)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  cli->add_flag("--shadow", args->shadow, "Cast a shadow on the ground z = 0");
+  cli->add_option("--shadow-darkness", args->shadow_darkness, "Share of light the shadow removes")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  cli->add_option("--antialias", args->antialias, "Supersampling per pixel side (1 = no anti-aliasing)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4));
+  cli->add_option("--seed", args->seed, "Seed of the background, texture and noise")->capture_default_str();
+  cli->add_option("--out", args->out, "Output video (.mp4; .avi for MJPG)")->required();
+  cli->add_option("--truth", args->truth, "Truth CSV (SPEC section 4 columns)")->required();
+  cli->add_option("--landmarks2d", args->landmarks2d, "2D landmarks CSV (pixels)");
+  cli->add_option("--masks", args->masks, "Folder for per-frame masks 000000.png, ... (255 = person)");
+  cli->add_option("--png-frames", args->png_frames, "Folder for the frames as lossless PNGs as well");
+  cli->add_option("--camera-out", args->camera_out, "Write the camera used (camera.yml)");
+  cli->add_option("--background-out", args->background_out,
+                  "Write the clean background: a PNG (first background frame, no noise) or, with a video extension, "
+                  "the empty scene as video with its own sensor noise");
+  return {cli, [args] { return RunSynth(*args); }};
+}
+
+}  // namespace hdtrack::app

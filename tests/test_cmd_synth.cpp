@@ -1,0 +1,299 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "hdtrack/core/camera.h"
+#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/video.h"
+#include "hdtrack/render/silhouette.h"
+#include "test_support.h"
+
+namespace hdtrack {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A small LAFAN1-style BVH (centimetres, Y up, facing +Z) walking along +Z at 1.2 m/s
+// with swinging legs and arms: synth tests need no shared data.
+std::string WalkingBvh(int frames) {
+  struct JointSpec { const char* name; int parent; double x, y, z; };
+  const JointSpec joints[] = {
+      {"Hips", -1, 0, 0, 0},           {"LeftUpLeg", 0, 9, -3, 0},     {"LeftLeg", 1, 0, -43, 0},
+      {"LeftFoot", 2, 0, -43, 0},      {"LeftToe", 3, 0, -6, 14},      {"RightUpLeg", 0, -9, -3, 0},
+      {"RightLeg", 5, 0, -43, 0},      {"RightFoot", 6, 0, -43, 0},    {"RightToe", 7, 0, -6, 14},
+      {"Spine", 0, 0, 8, 0},           {"Spine1", 9, 0, 12, 0},        {"Spine2", 10, 0, 12, 0},
+      {"Neck", 11, 0, 22, 0},          {"Head", 12, 0, 10, 0},         {"LeftShoulder", 11, 4, 18, 0},
+      {"LeftArm", 14, 14, 0, 0},       {"LeftForeArm", 15, 0, -30, 0}, {"LeftHand", 16, 0, -25, 0},
+      {"RightShoulder", 11, -4, 18, 0}, {"RightArm", 18, -14, 0, 0},   {"RightForeArm", 19, 0, -30, 0},
+      {"RightHand", 20, 0, -25, 0}};
+  constexpr int kJoints = sizeof(joints) / sizeof(joints[0]);
+  std::ostringstream out;
+  out << "HIERARCHY\n";
+  // Depth-first: children follow their parent in the table, so recursion prints the file order.
+  std::function<void(int, int)> write = [&](int j, int depth) {
+    const std::string pad(2 * depth, ' ');
+    out << pad << (j == 0 ? "ROOT " : "JOINT ") << joints[j].name << "\n" << pad << "{\n";
+    out << pad << "  OFFSET " << joints[j].x << " " << joints[j].y << " " << joints[j].z << "\n";
+    out << pad << "  CHANNELS " << (j == 0 ? "6 Xposition Yposition Zposition " : "3 ") << "Zrotation Xrotation Yrotation\n";
+    bool leaf = true;
+    for (int c = 0; c < kJoints; ++c)
+      if (joints[c].parent == j) write(c, depth + 1), leaf = false;
+    if (leaf) out << pad << "  End Site\n" << pad << "  {\n" << pad << "    OFFSET 0 " << (j == 13 ? 18 : -5) << " 0\n" << pad << "  }\n";
+    out << pad << "}\n";
+  };
+  write(0, 0);
+  out << "MOTION\nFrames: " << frames << "\nFrame Time: 0.0333333\n";
+  for (int f = 0; f < frames; ++f) {
+    const double phase = 0.3 + 2 * M_PI * 0.9 * f / 30.0;
+    for (int j = 0; j < kJoints; ++j) {
+      double rx = 0;
+      const std::string name = joints[j].name;
+      if (name == "LeftUpLeg") rx = -25 * std::sin(phase);
+      if (name == "RightUpLeg") rx = 25 * std::sin(phase);
+      if (name == "LeftLeg") rx = 30 * std::max(0.0, std::sin(phase + 1.2)) + 3;
+      if (name == "RightLeg") rx = 30 * std::max(0.0, -std::sin(phase + 1.2)) + 3;
+      if (name == "LeftArm") rx = 18 * std::sin(phase);
+      if (name == "RightArm") rx = -18 * std::sin(phase);
+      if (name == "LeftForeArm" || name == "RightForeArm") rx = -15.5;
+      if (j == 0) out << 0.25 << " " << 93.5 + 1.5 * std::cos(2 * phase) << " " << 4.0 * f << " ";
+      out << 0.1 << " " << rx << " " << 0.2 << (j + 1 < kJoints ? " " : "\n");
+    }
+  }
+  return out.str();
+}
+
+std::string WriteWalkingBvh(const test::TempDir& dir, int frames) {
+  const std::string path = dir / "walk.bvh";
+  std::ofstream(path) << WalkingBvh(frames);
+  return path;
+}
+
+std::string SynthCommand(const std::string& bvh, const test::TempDir& dir, const std::string& extra) {
+  return "synth --mocap " + bvh + " --out " + (dir / "video.mp4") + " --truth " + (dir / "truth.csv") + " " + extra;
+}
+
+cv::Mat ReadPng(const fs::path& path, int flags = cv::IMREAD_UNCHANGED) {
+  const cv::Mat image = cv::imread(path.string(), flags);
+  EXPECT_FALSE(image.empty()) << path;
+  return image;
+}
+
+double MaxAbsDifference(const Pose& a, const Pose& b) { return (a - b).cwiseAbs().maxCoeff(); }
+
+// synth's truth against an independent forward kinematics of the BVH: every distance
+// between two landmarks (within a frame, and each pelvis to the first frame's) equals
+// the raw BVH distance times the file's unit (rigid placement), the walking direction
+// keeps the BVH's (BVH z -> world x, BVH x -> world y), the ground is z = 0, and it
+// equals core/mocap.h's clip exactly.
+void ExpectTruthIsTheForwardKinematics(const std::string& bvh_path, double mm_per_unit, int bvh_frames_per_output,
+                                       int frames) {
+  test::TempDir dir;
+  ASSERT_EQ(test::RunHdtrack(SynthCommand(bvh_path, dir, "--view side --size 160x120 --antialias 1 --frames " +
+                                                             std::to_string(frames)),
+                             dir / "log.txt"),
+            0);
+  const std::vector<TrackRow> truth = ReadTrackCsv(dir / "truth.csv");
+  ASSERT_EQ(truth.size(), static_cast<size_t>(frames));
+
+  MocapOptions options;
+  options.target_fps = 30;
+  const MocapClip clip = LoadBvhClip(bvh_path, options);
+  const Bvh bvh = ParseBvh(bvh_path);
+  const JointMapping mapping = DetectJointMapping(bvh);
+  const int first_bvh_frame = clip.dropped_reference_frame ? 1 : 0;
+  BvhPose raw0, raw;
+  BvhForwardKinematics(bvh, first_bvh_frame, raw0);
+  for (int k = 0; k < frames; ++k) {
+    const TrackRow& row = truth[k];
+    EXPECT_EQ(row.frame, k);
+    EXPECT_NEAR(row.time_s, k / 30.0, 1e-6);
+    ASSERT_TRUE(row.pose.has_value());
+    const Pose& pose = *row.pose;
+    EXPECT_LT(MaxAbsDifference(pose, clip.poses[k]), 1e-3) << "frame " << k;
+    BvhForwardKinematics(bvh, first_bvh_frame + k * bvh_frames_per_output, raw);
+    for (int a = 0; a < kNumJoints; ++a) {
+      if (a == J(Joint::Head)) continue;  // a derived point (head centre), not a BVH joint
+      for (int b = a + 1; b < kNumJoints; ++b) {
+        if (b == J(Joint::Head)) continue;
+        const double expected = (raw.position[mapping.bvh_joint[a]] - raw.position[mapping.bvh_joint[b]]).norm() * mm_per_unit;
+        EXPECT_NEAR((pose.col(a) - pose.col(b)).norm(), expected, 0.01) << JointName(a) << "-" << JointName(b);
+      }
+    }
+    const int hips = mapping.bvh_joint[J(Joint::Pelvis)];
+    const Eigen::Vector3d raw_travel = (raw.position[hips] - raw0.position[hips]) * mm_per_unit;
+    const Eigen::Vector3d travel = pose.col(J(Joint::Pelvis)) - truth[0].pose->col(J(Joint::Pelvis));
+    EXPECT_NEAR(travel.norm(), raw_travel.norm(), 0.01);
+    if (raw_travel.norm() > 300) {  // heading kept: BVH (x, z) ground plane -> world (y, x)
+      const Eigen::Vector2d raw_ground(raw_travel.z(), raw_travel.x());
+      EXPECT_GT(raw_ground.normalized().dot(travel.head<2>().normalized()), std::cos(2.0 * M_PI / 180));
+    }
+  }
+  // Ground: the lowest foot landmark over the clip at z = 0.
+  double lowest = 1e9;
+  for (const Pose& pose : clip.poses)
+    for (int j : {J(Joint::LAnkle), J(Joint::LToe), J(Joint::RAnkle), J(Joint::RToe)}) lowest = std::min(lowest, pose(2, j));
+  // (0 at the capture rate; resampling to 30 fps may skip the lowest frame by a few mm)
+  EXPECT_GE(lowest, -1e-6);
+  EXPECT_LT(lowest, 10);
+}
+
+TEST(SynthCommand, TruthIsTheForwardKinematicsOfABandaiNamcoWalk) {
+  const std::string rel = "mocap/bandai-namco/dataset-2/dataset-2_walk_normal_001.bvh";
+  HDTRACK_REQUIRE_DATA(rel);
+  ExpectTruthIsTheForwardKinematics((test::SharedData() / rel).string(), 10.0, 1, 30);  // cm, 30 fps
+}
+
+TEST(SynthCommand, TruthIsTheForwardKinematicsOfTheCmuWalk) {
+  const std::string rel = "mocap/cmu/07_01.bvh";
+  HDTRACK_REQUIRE_DATA(rel);
+  ExpectTruthIsTheForwardKinematics((test::SharedData() / rel).string(), 25.4 / 0.45, 4, 30);  // 120 fps -> 30
+}
+
+TEST(SynthCommand, TruthOfAGeneratedWalk) {
+  test::TempDir dir;
+  ExpectTruthIsTheForwardKinematics(WriteWalkingBvh(dir, 40), 10.0, 1, 24);
+}
+
+TEST(SynthCommand, StatureScalesTheMotionUniformly) {
+  test::TempDir dir;
+  const std::string bvh = WriteWalkingBvh(dir, 20);
+  ASSERT_EQ(test::RunHdtrack(SynthCommand(bvh, dir, "--size 96x72 --antialias 1 --stature-mm 1600"), dir / "log.txt"), 0);
+  const std::vector<TrackRow> truth = ReadTrackCsv(dir / "truth.csv");
+  MocapOptions options;
+  options.target_fps = 30;
+  const MocapClip clip = LoadBvhClip(bvh, options);
+  ASSERT_EQ(truth.size(), clip.poses.size());
+  for (size_t k = 0; k < truth.size(); ++k)
+    EXPECT_LT(MaxAbsDifference(*truth[k].pose, clip.poses[k] * (1600 / clip.stature_mm)), 1e-3);
+  EXPECT_NE(test::RunHdtrack(SynthCommand(bvh, dir, "--stature-mm 900"), dir / "bad.txt"), 0);
+}
+
+TEST(SynthCommand, SameSeedGivesIdenticalFramesAndAnotherSeedDoesNot) {
+  test::TempDir dir;
+  const std::string bvh = WriteWalkingBvh(dir, 12);
+  const std::string common = "--view oblique:30 --size 128x96 --noise 3 --texture 0.3 --shadow ";
+  for (const char* run : {"a", "b", "c"}) {
+    const std::string seed = std::string(run) == "c" ? "8" : "7";
+    ASSERT_EQ(test::RunHdtrack(SynthCommand(bvh, dir, common + "--seed " + seed + " --png-frames " + (dir / run)),
+                               dir / (std::string(run) + ".txt")),
+              0);
+  }
+  for (int k = 0; k < 12; ++k) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%06d.png", k);
+    const cv::Mat a = ReadPng(dir.path() / "a" / name), b = ReadPng(dir.path() / "b" / name),
+                  c = ReadPng(dir.path() / "c" / name);
+    ASSERT_EQ(a.size(), cv::Size(128, 96));
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0) << "frame " << k;
+    EXPECT_GT(cv::norm(a, c, cv::NORM_L1), 0) << "frame " << k;
+  }
+}
+
+TEST(SynthCommand, MasksMatchTheRenderedFigure) {
+  test::TempDir dir;
+  const std::string bvh = WriteWalkingBvh(dir, 10);
+  ASSERT_EQ(test::RunHdtrack(SynthCommand(bvh, dir, "--view side --size 320x240 --background 0,0,0 --texture 0 "
+                                                    "--masks " + (dir / "masks") + " --png-frames " + (dir / "frames") +
+                                                    " --camera-out " + (dir / "camera.yml") + " --background-out " +
+                                                    (dir / "background.png") + " --landmarks2d " + (dir / "lm.csv")),
+                             dir / "log.txt"),
+            0);
+  const Camera camera = LoadCamera(dir / "camera.yml");
+  const std::vector<TrackRow> truth = ReadTrackCsv(dir / "truth.csv");
+  const std::vector<LandmarkRow> landmarks = ReadLandmarksCsv(dir / "lm.csv");
+  ASSERT_EQ(truth.size(), 10u);
+  ASSERT_EQ(landmarks.size(), 10u);
+  const cv::Mat background = ReadPng(dir.path() / "background.png");
+  EXPECT_EQ(cv::countNonZero(background.reshape(1)), 0);  // the black scene
+  // The scoring geometry sampled where the 2x2 anti-aliasing samples are, then the
+  // same half-coverage rule: it should give the mask.
+  render::SilhouetteRenderer silhouettes(camera, render::BodyShape{.stature_mm = [&] {
+    MocapOptions o;
+    o.target_fps = 30;
+    return LoadBvhClip(bvh, o).stature_mm;
+  }()}, 640, 480);
+  cv::Mat scoring;
+  for (int k = 0; k < 10; ++k) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%06d.png", k);
+    const cv::Mat mask = ReadPng(dir.path() / "masks" / name), frame = ReadPng(dir.path() / "frames" / name);
+    ASSERT_EQ(mask.type(), CV_8UC1);
+    ASSERT_EQ(mask.size(), cv::Size(320, 240));
+    // Over black, the figure is every pixel the frame lights up; anti-aliased edge pixels
+    // under half covered are lit but not in the mask, so compare inside a 1-pixel band.
+    cv::Mat lit;
+    cv::cvtColor(frame, lit, cv::COLOR_BGR2GRAY);
+    lit = lit > 0;
+    cv::Mat eroded, dilated;
+    cv::erode(lit, eroded, cv::Mat());
+    cv::dilate(lit, dilated, cv::Mat());
+    EXPECT_EQ(cv::countNonZero(eroded & ~mask), 0) << "frame " << k;
+    EXPECT_EQ(cv::countNonZero(mask & ~dilated), 0) << "frame " << k;
+    EXPECT_GT(cv::countNonZero(mask), 1000);
+    // And the scoring geometry of the truth pose agrees with it.
+    render::DownsampleMask(silhouettes.Render(*truth[k].pose), 320, 240, scoring);
+    const double iou = static_cast<double>(cv::countNonZero(scoring & mask)) / cv::countNonZero(scoring | mask);
+    EXPECT_GT(iou, 0.99) << "frame " << k;
+    // 2D landmarks are the camera's projections of the truth.
+    for (int j = 0; j < kNumJoints; ++j)
+      EXPECT_LT((landmarks[k].uv.col(j) - camera.Project(truth[k].pose->col(j))).norm(), 2e-3);
+  }
+  // The video is there and decodes to the same number of frames.
+  VideoReader video(dir / "video.mp4");
+  cv::Mat frame;
+  int count = 0;
+  while (video.Read(frame)) ++count;
+  EXPECT_EQ(count, 10);
+}
+
+TEST(SynthCommand, PlacedViewKeepsTheFigureInFrameAtAboutSixtyPercent) {
+  test::TempDir dir;
+  const std::string bvh = WriteWalkingBvh(dir, 30);
+  for (const char* view : {"side", "front", "oblique:45"}) {
+    ASSERT_EQ(test::RunHdtrack(SynthCommand(bvh, dir, std::string("--view ") + view + " --size 160x120 --antialias 1 "
+                                                      "--background black --masks " + (dir / view)),
+                               dir / "log.txt"),
+              0)
+        << view;
+    int lowest_row = 0, highest_row = 120, middle_height = 0;
+    for (int k = 0; k < 30; ++k) {
+      char name[16];
+      std::snprintf(name, sizeof name, "%06d.png", k);
+      const cv::Mat mask = ReadPng(dir.path() / view / name);
+      const cv::Rect box = cv::boundingRect(mask);
+      ASSERT_GT(box.area(), 0) << view << " frame " << k;
+      EXPECT_GT(box.x, 0) << view;
+      EXPECT_LT(box.x + box.width, 160) << view;
+      lowest_row = std::max(lowest_row, box.y + box.height);
+      highest_row = std::min(highest_row, box.y);
+      if (k == 15) middle_height = box.height;
+    }
+    EXPECT_LT(lowest_row, 120) << view;
+    EXPECT_GT(highest_row, 0) << view;
+    EXPECT_NEAR(middle_height / 120.0, 0.6, 0.08) << view;
+  }
+}
+
+TEST(SynthCommand, BadArgumentsAreErrors) {
+  test::TempDir dir;
+  const std::string bvh = WriteWalkingBvh(dir, 5);
+  EXPECT_NE(test::RunHdtrack(SynthCommand(bvh, dir, "--view diagonal"), dir / "a.txt"), 0);
+  EXPECT_NE(test::RunHdtrack(SynthCommand(bvh, dir, "--size 640by480"), dir / "b.txt"), 0);
+  EXPECT_NE(test::RunHdtrack(SynthCommand(bvh, dir, "--background not-a-colour"), dir / "c.txt"), 0);
+  std::ofstream(dir / "broken.bvh") << "HIERARCHY\nROOT Hips\n{\n";
+  EXPECT_NE(test::RunHdtrack(SynthCommand(dir / "broken.bvh", dir, ""), dir / "d.txt"), 0);
+  std::ifstream log(dir / "c.txt");
+  std::stringstream text;
+  text << log.rdbuf();
+  EXPECT_NE(text.str().find("not-a-colour"), std::string::npos) << text.str();
+}
+
+}  // namespace
+}  // namespace hdtrack
