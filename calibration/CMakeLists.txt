@@ -1,5 +1,15 @@
-# Interface library until its first source lands; then: add_library(hdtrack_calibration <sources>)
-# with PUBLIC include dir and PUBLIC link to hdtrack_core.
-add_library(hdtrack_calibration INTERFACE)
-target_include_directories(hdtrack_calibration INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hdtrack_calibration INTERFACE hdtrack_core)
+# calibration: checkerboard corners, Tsai's method (coplanar and non-coplanar, full
+# non-linear refinement, several views), Zhang's method through OpenCV, error measures.
+add_library(hdtrack_calibration
+  src/point_pairs.cpp
+  src/error_measures.cpp
+  src/tsai_linear.cpp
+  src/tsai_refine.cpp
+  src/tsai.cpp
+  src/tsai_willson.cpp
+  src/checkerboard.cpp
+  src/zhang.cpp
+  src/calibrate.cpp
+)
+target_include_directories(hdtrack_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hdtrack_calibration PUBLIC hdtrack_core)

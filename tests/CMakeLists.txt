@@ -20,6 +20,11 @@ hdtrack_add_test_suite(test_core
 )
 target_link_libraries(test_core PRIVATE hdtrack_core)
 
+hdtrack_add_test_suite(test_calib
+  test_calib.cpp
+)
+target_link_libraries(test_calib PRIVATE hdtrack_calibration)
+
 add_executable(hdtrack_bench
   bench/bench_main.cpp
 )

@@ -25,21 +25,6 @@ Eigen::Vector2d OpenCvDistortNormalised(const Eigen::Matrix<double, 5, 1>& d, co
           y * radial + d[2] * (r2 + 2 * y * y) + 2 * d[3] * x * y};
 }
 
-// Solves rd (1 + kappa1 rd^2) = ru for the distorted radius nearest ru (Newton).
-double TsaiDistortedRadius(double kappa1, double ru) {
-  if (kappa1 == 0 || ru == 0) return ru;
-  double rd = ru;
-  for (int it = 0; it < 50; ++it) {
-    const double g = rd * (1 + kappa1 * rd * rd) - ru;
-    const double dg = 1 + 3 * kappa1 * rd * rd;
-    if (dg <= 1e-12) return kNaN;  // beyond the radius where the model folds over
-    const double step = g / dg;
-    rd -= step;
-    if (std::abs(step) < 1e-14 * (1 + std::abs(rd))) break;
-  }
-  return rd;
-}
-
 // Least-squares OpenCV (k1, k2, k3) for Tsai's radial model over the image's radii.
 Eigen::Matrix<double, 5, 1> ApproximateTsaiByOpenCv(const Camera& cam) {
   const TsaiIntrinsics& t = *cam.tsai;
@@ -64,6 +49,20 @@ Eigen::Matrix<double, 5, 1> ApproximateTsaiByOpenCv(const Camera& cam) {
 }
 
 }  // namespace
+
+double TsaiDistortedRadius(double kappa1, double ru) {
+  if (kappa1 == 0 || ru == 0) return ru;
+  double rd = ru;
+  for (int it = 0; it < 50; ++it) {
+    const double g = rd * (1 + kappa1 * rd * rd) - ru;
+    const double dg = 1 + 3 * kappa1 * rd * rd;
+    if (dg <= 1e-12) return kNaN;  // beyond the radius where the model folds over
+    const double step = g / dg;
+    rd -= step;
+    if (std::abs(step) < 1e-14 * (1 + std::abs(rd))) break;
+  }
+  return rd;
+}
 
 Camera Camera::Pinhole(int width, int height, double fx, double fy, double cx, double cy,
                        const Eigen::Matrix3d& rotation, const Eigen::Vector3d& translation) {

@@ -23,6 +23,10 @@ struct TsaiIntrinsics {
   double dpx = 0, dpy = 0;       // effective pixel size, mm (dpx = dx * ncx / nfx)
 };
 
+// Tsai's radial model solved for the distorted sensor radius: rd (1 + kappa1 rd^2) = ru (mm),
+// the root nearest ru (Newton); NaN beyond the radius where the model folds over (kappa1 < 0).
+double TsaiDistortedRadius(double kappa1, double undistorted_radius_mm);
+
 class Camera {
  public:
   int width = 0, height = 0;
