@@ -17,6 +17,10 @@ hdtrack_add_test_suite(test_core
   test_skeleton.cpp
   test_camera.cpp
   test_video.cpp
+  test_mocap.cpp
+  test_track_csv.cpp
+  test_metrics.cpp
+  test_gait.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core)
 
@@ -25,10 +29,21 @@ hdtrack_add_test_suite(test_calib
 )
 target_link_libraries(test_calib PRIVATE hdtrack_calibration)
 
+hdtrack_add_test_suite(test_app
+  test_cmd_eval.cpp
+)
+target_link_libraries(test_app PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
+
 add_executable(hdtrack_bench
   bench/bench_main.cpp
+  bench/bench_mocap.cpp
 )
 target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   benchmark::benchmark Threads::Threads)
 target_include_directories(hdtrack_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(hdtrack_bench PRIVATE HDTRACK_SHARED_DATA="${HDTRACK_SHARED_DATA}")
+
+hdtrack_add_test_suite(test_seg
+  test_seg.cpp
+)
+target_link_libraries(test_seg PRIVATE hdtrack_segmentation)
