@@ -7,6 +7,7 @@ add_library(hdtrack_core
   src/video.cpp
   src/bvh_parse.cpp
   src/mocap.cpp
+  src/bvh_export.cpp
   src/track_csv.cpp
   src/projection.cpp
   src/metrics.cpp

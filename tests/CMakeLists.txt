@@ -18,6 +18,7 @@ hdtrack_add_test_suite(test_core
   test_camera.cpp
   test_video.cpp
   test_mocap.cpp
+  test_bvh_export.cpp
   test_track_csv.cpp
   test_metrics.cpp
   test_gait.cpp

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -198,6 +199,7 @@ TEST(MocapData, EveryFileLoadsWithPlausibleLandmarks) {
   HDTRACK_REQUIRE_DATA("mocap");
   const std::vector<std::string> files = FindMocapFiles({MocapData().string()});
   EXPECT_GE(files.size(), 61u);
+  std::vector<double> bandai_statures;
   for (const std::string& file : files) {
     SCOPED_TRACE(file);
     const MocapClip clip = LoadBvhClip(file);
@@ -209,6 +211,7 @@ TEST(MocapData, EveryFileLoadsWithPlausibleLandmarks) {
     EXPECT_DOUBLE_EQ(clip.fps, cmu ? 120.0 : 30.0);
     EXPECT_GE(clip.stature_mm, 1400);
     EXPECT_LE(clip.stature_mm, 2100);
+    if (!cmu) bandai_statures.push_back(clip.stature_mm);
 
     int frames_on_ground = 0;
     double lowest = 1e9;
@@ -236,6 +239,11 @@ TEST(MocapData, EveryFileLoadsWithPlausibleLandmarks) {
       EXPECT_LT(longest - shortest, RigidBone(bone) ? 1.0 : 15.0) << name;
     }
   }
+  // The Bandai Namco actors share one skeleton: the stature must not depend on the
+  // walking style (stooped "old" and "tired" walks included).
+  ASSERT_FALSE(bandai_statures.empty());
+  const auto [lo, hi] = std::minmax_element(bandai_statures.begin(), bandai_statures.end());
+  EXPECT_LT(*hi - *lo, 0.02 * *lo) << "Bandai statures from " << *lo << " to " << *hi << " mm";
 }
 
 TEST(MocapData, CmuReferencePoseIsDroppedAndResampled) {

@@ -73,29 +73,35 @@ void ChainTransforms(const Bvh& bvh, std::span<const double> frame, BvhPose& out
 
 struct Convention {
   std::string_view name;
+  bool landmarks_at_joints;
   std::array<std::string_view, kNumJoints> joints;  // in Joint order, names without namespace prefix
   std::vector<std::string_view> signature;          // further names that tell it apart
 };
 
 // Joint order: pelvis, l_hip, l_knee, l_ankle, l_toe, r_hip, r_knee, r_ankle, r_toe,
 // thorax, neck, head, l_shoulder, l_elbow, l_wrist, r_shoulder, r_elbow, r_wrist.
-const std::array<Convention, 4>& Conventions() {
-  static const std::array<Convention, 4> conventions = {{
-      {"bandai-namco",
+const std::array<Convention, 5>& Conventions() {
+  static const std::array<Convention, 5> conventions = {{
+      // hdtrack's own BVH export (bvh_export.h): joints named after the landmarks.
+      {"hdtrack", true,
+       {"pelvis", "l_hip", "l_knee", "l_ankle", "l_toe", "r_hip", "r_knee", "r_ankle", "r_toe", "thorax", "neck",
+        "head", "l_shoulder", "l_elbow", "l_wrist", "r_shoulder", "r_elbow", "r_wrist"},
+       {"spine", "l_collar", "r_collar"}},
+      {"bandai-namco", false,
        {"Hips", "UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L", "UpperLeg_R", "LowerLeg_R", "Foot_R", "Toes_R",
         "Chest", "Neck", "Head", "UpperArm_L", "LowerArm_L", "Hand_L", "UpperArm_R", "LowerArm_R", "Hand_R"},
        {"Shoulder_L", "Shoulder_R"}},
-      {"cmu",
+      {"cmu", false,
        {"Hips", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "RightUpLeg", "RightLeg", "RightFoot",
         "RightToeBase", "Spine", "Neck", "Head", "LeftArm", "LeftForeArm", "LeftHand", "RightArm", "RightForeArm",
         "RightHand"},
        {"LHipJoint", "LowerBack", "Neck1"}},
-      {"mixamo",
+      {"mixamo", false,
        {"Hips", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "RightUpLeg", "RightLeg", "RightFoot",
         "RightToeBase", "Spine1", "Neck", "Head", "LeftArm", "LeftForeArm", "LeftHand", "RightArm", "RightForeArm",
         "RightHand"},
        {"Spine2"}},
-      {"lafan1",
+      {"lafan1", false,
        {"Hips", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToe", "RightUpLeg", "RightLeg", "RightFoot", "RightToe",
         "Spine1", "Neck", "Head", "LeftArm", "LeftForeArm", "LeftHand", "RightArm", "RightForeArm", "RightHand"},
        {"Spine2"}},
@@ -170,14 +176,65 @@ double Median(std::vector<double> values) {
   return *middle;
 }
 
-// BVH is Y up: stature from the Head joint's height (y) above the lowest foot point.
-double StatureUnits(const RawLandmarks& raw) {
+// Rough stature in BVH units (Y up), only to choose the unit: the median height of
+// the head landmark above the clip's lowest foot point over its usual share of
+// stature (a Head joint sits at about 1 - 2 x 0.06 = 0.88 of stature).
+double RoughStatureUnits(const RawLandmarks& raw, bool landmarks_at_joints) {
   constexpr int kBvhUp = 1;
   const double ground = LowestFootHeight(raw.poses, kBvhUp);
   std::vector<double> head_heights;
   head_heights.reserve(raw.poses.size());
   for (const Pose& pose : raw.poses) head_heights.push_back(pose(kBvhUp, J(Joint::Head)) - ground);
-  return Median(std::move(head_heights)) / kHeadJointStatureRatio;
+  const double share = landmarks_at_joints ? 1.0 - kHeadRadiusFraction
+                                           : 1.0 - kHeadRadiusFraction - kHeadCentreFraction;
+  return Median(std::move(head_heights)) / share;
+}
+
+double Percentile(std::vector<double> values, double fraction) {
+  const auto k = static_cast<std::ptrdiff_t>(fraction * static_cast<double>(values.size() - 1) + 0.5);
+  std::nth_element(values.begin(), values.begin() + k, values.end());
+  return values[static_cast<std::size_t>(k)];
+}
+
+double MedianDistance(const PoseSequence& poses, Joint a, Joint b) {
+  std::vector<double> lengths;
+  lengths.reserve(poses.size());
+  for (const Pose& pose : poses) lengths.push_back((pose.col(J(a)) - pose.col(J(b))).norm());
+  return Median(std::move(lengths));
+}
+
+// Standing height from the skeleton, independent of the walking style (a stooped
+// "old" or "tired" walk gives the same stature as an upright one):
+//   H = ankle height + shank + thigh + pelvis above the hip joints
+//       + pelvis-thorax + thorax-neck + neck-head centre + head radius (r H),
+// with segment lengths as medians over the clip (legs: mean of both sides), the
+// ankle height as the 5th percentile of the lower ankle's height (foot flat), and
+// the head centre = Head joint + c H along the head axis, so
+//   H = (chain + median |head_joint + c H a - neck|) / (1 - r),
+// solved by fixed-point iteration (a contraction with factor c / (1 - r) ~ 0.06).
+// Poses: world mm, feet on the ground, head column = Head joint (or the head
+// centre itself when landmarks_at_joints).
+double StatureMm(const PoseSequence& poses, const std::vector<Eigen::Vector3d>& head_axis, bool landmarks_at_joints) {
+  std::vector<double> ankle_heights, pelvis_above_hips;
+  for (const Pose& p : poses) {
+    ankle_heights.push_back(std::min(p(2, J(Joint::LAnkle)), p(2, J(Joint::RAnkle))));
+    pelvis_above_hips.push_back(p(2, J(Joint::Pelvis)) - 0.5 * (p(2, J(Joint::LHip)) + p(2, J(Joint::RHip))));
+  }
+  const double legs = 0.5 * (MedianDistance(poses, Joint::LAnkle, Joint::LKnee) + MedianDistance(poses, Joint::LKnee, Joint::LHip) +
+                             MedianDistance(poses, Joint::RAnkle, Joint::RKnee) + MedianDistance(poses, Joint::RKnee, Joint::RHip));
+  const double chain = Percentile(ankle_heights, 0.05) + legs + Median(pelvis_above_hips) +
+                       MedianDistance(poses, Joint::Pelvis, Joint::Thorax) + MedianDistance(poses, Joint::Thorax, Joint::Neck);
+  std::vector<double> neck_to_head(poses.size());
+  auto neck_to_head_centre = [&](double stature) {
+    const double shift = landmarks_at_joints ? 0.0 : kHeadCentreFraction * stature;
+    for (std::size_t f = 0; f < poses.size(); ++f)
+      neck_to_head[f] = (poses[f].col(J(Joint::Head)) + shift * head_axis[f] - poses[f].col(J(Joint::Neck))).norm();
+    return Median(neck_to_head);
+  };
+  double stature = (chain + neck_to_head_centre(0.0)) / (1.0 - kHeadRadiusFraction - kHeadCentreFraction);
+  for (int iteration = 0; iteration < (landmarks_at_joints ? 1 : 8); ++iteration)
+    stature = (chain + neck_to_head_centre(stature)) / (1.0 - kHeadRadiusFraction);
+  return stature;
 }
 
 struct Unit { std::string_view name; double mm; };
@@ -194,32 +251,36 @@ std::string FormatMm(double mm) {
 
 bool PlausibleStature(double mm) { return mm >= kMinStatureMm && mm <= kMaxStatureMm; }
 
-// Chooses mm per unit (given or detected) and checks the stature.
-void ResolveUnits(const std::string& path, double stature_units, double given_mm_per_unit, MocapClip& clip) {
-  if (!(stature_units > 0) || !std::isfinite(stature_units))
+// Chooses mm per unit (given, or detected from the rough stature); Error when no
+// candidate unit gives a plausible stature.
+void ChooseUnits(const std::string& path, double rough_stature_units, double given_mm_per_unit, MocapClip& clip) {
+  if (!(rough_stature_units > 0) || !std::isfinite(rough_stature_units))
     throw Error(path + ": cannot measure the stature (head not above the feet)");
   if (given_mm_per_unit > 0) {
     clip.mm_per_unit = given_mm_per_unit;
     clip.unit = "given";
-    clip.stature_mm = stature_units * given_mm_per_unit;
-    if (!PlausibleStature(clip.stature_mm))
-      throw Error(path + ": implausible stature " + FormatMm(clip.stature_mm) + " with " +
-                  std::to_string(given_mm_per_unit) + " mm per unit (expected " + FormatMm(kMinStatureMm) + " to " +
-                  FormatMm(kMaxStatureMm) + "); check --mocap-scale");
     return;
   }
   for (const Unit& unit : kCandidateUnits) {
-    if (PlausibleStature(stature_units * unit.mm)) {
+    if (PlausibleStature(rough_stature_units * unit.mm)) {
       clip.mm_per_unit = unit.mm;
       clip.unit = std::string(unit.name);
-      clip.stature_mm = stature_units * unit.mm;
       return;
     }
   }
   std::ostringstream message;
-  message << path << ": implausible stature: " << stature_units
-          << " BVH units is not " << FormatMm(kMinStatureMm) << " to " << FormatMm(kMaxStatureMm)
+  message << path << ": implausible stature: " << rough_stature_units << " BVH units is not "
+          << FormatMm(kMinStatureMm) << " to " << FormatMm(kMaxStatureMm)
           << " in any of mm, cm, inches, CMU units (1/0.45 inch) or metres; give the scale with --mocap-scale";
+  throw Error(message.str());
+}
+
+void CheckStature(const std::string& path, const MocapClip& clip) {
+  if (PlausibleStature(clip.stature_mm)) return;
+  std::ostringstream message;
+  message << path << ": implausible stature " << FormatMm(clip.stature_mm) << " with " << clip.mm_per_unit
+          << " mm per unit (" << clip.unit << "); expected " << FormatMm(kMinStatureMm) << " to "
+          << FormatMm(kMaxStatureMm) << (clip.unit == "given" ? "; check --mocap-scale" : "");
   throw Error(message.str());
 }
 
@@ -238,8 +299,10 @@ double FrameRate(double frame_time) {
 // Refitted on the lower half of the residuals (frames where that foot really is on
 // the floor); the clip is then rotated rigidly (bone lengths kept) so the plane is
 // horizontal. Tilts above 5 degrees are left alone (a ramp, not a calibration error).
-void LevelFloor(PoseSequence& poses, const std::string& path) {
-  if (poses.size() < 10) return;
+// Returns the rotation applied (identity when none).
+Eigen::Matrix3d LevelFloor(PoseSequence& poses, const std::string& path) {
+  const Eigen::Matrix3d none = Eigen::Matrix3d::Identity();
+  if (poses.size() < 10) return none;
   std::vector<Eigen::Vector3d> lowest;
   lowest.reserve(poses.size());
   for (const Pose& pose : poses) {
@@ -265,7 +328,7 @@ void LevelFloor(PoseSequence& poses, const std::string& path) {
     }
     fit_slope[a] = hi - lo > 1000.0;
   }
-  if (!fit_slope[0] && !fit_slope[1]) return;
+  if (!fit_slope[0] && !fit_slope[1]) return none;
 
   auto design = [&](const Eigen::Vector3d& q) {
     const Eigen::Vector2d d = (q - centroid).head<2>();
@@ -294,11 +357,12 @@ void LevelFloor(PoseSequence& poses, const std::string& path) {
   const double tilt_degrees = std::acos(std::clamp(up.z(), -1.0, 1.0)) * 180.0 / std::numbers::pi;
   if (tilt_degrees > 5.0) {
     LogVerbose(path + ": floor not levelled (tilt " + std::to_string(tilt_degrees) + " degrees looks like a slope)");
-    return;
+    return none;
   }
   const Eigen::Matrix3d level = Eigen::Quaterniond::FromTwoVectors(up, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   for (Pose& pose : poses) pose = (level * (pose.colwise() - centroid)).colwise() + centroid;
   LogVerbose(path + ": floor levelled by " + std::to_string(tilt_degrees) + " degrees");
+  return level;
 }
 
 bool IsWhole(double value) { return std::abs(value - std::round(value)) < 1e-9; }
@@ -330,6 +394,7 @@ JointMapping DetectJointMapping(const Bvh& bvh) {
   for (const Convention& convention : Conventions()) {
     JointMapping mapping;
     mapping.convention = std::string(convention.name);
+    mapping.landmarks_at_joints = convention.landmarks_at_joints;
     std::vector<std::string_view> missing;
     for (int j = 0; j < kNumJoints; ++j) {
       mapping.bvh_joint[j] = FindJointIgnoringNamespace(bvh, convention.joints[j]);
@@ -408,10 +473,6 @@ bool HasReferenceFirstFrame(const Bvh& bvh) {
   return rotations_whole(0, first_nonzero) && first_nonzero && !rotations_whole(1, second_nonzero);
 }
 
-double EstimateStatureUnits(const Bvh& bvh, const JointMapping& mapping, int first_frame) {
-  return StatureUnits(ExtractRawLandmarks(bvh, mapping, first_frame));
-}
-
 MocapClip BvhToClip(const Bvh& bvh, const MocapOptions& options) {
   MocapClip clip;
   clip.source = bvh.path;
@@ -423,23 +484,31 @@ MocapClip BvhToClip(const Bvh& bvh, const MocapOptions& options) {
   if (bvh.num_frames - first_frame < 1) throw Error(bvh.path + ": no motion frames");
 
   RawLandmarks raw = ExtractRawLandmarks(bvh, mapping, first_frame);
-  ResolveUnits(bvh.path, StatureUnits(raw), options.mm_per_unit, clip);
+  ChooseUnits(bvh.path, RoughStatureUnits(raw, mapping.landmarks_at_joints), options.mm_per_unit, clip);
 
-  // Head-sphere centre, then BVH (x, y, z) -> world (z, x, y) in mm.
-  const double head_centre_units = kHeadCentreFraction * clip.stature_mm / clip.mm_per_unit;
+  // BVH (x, y, z) -> world (z, x, y) in mm; head axes likewise (directions only).
   clip.poses.resize(raw.poses.size());
+  std::vector<Eigen::Vector3d> head_axis(raw.poses.size());
   for (std::size_t f = 0; f < raw.poses.size(); ++f) {
-    Pose& bvh_pose = raw.poses[f];
-    bvh_pose.col(J(Joint::Head)) += head_centre_units * raw.head_axis[f];
+    const Pose& bvh_pose = raw.poses[f];
     Pose& world = clip.poses[f];
     world.row(0) = bvh_pose.row(2);
     world.row(1) = bvh_pose.row(0);
     world.row(2) = bvh_pose.row(1);
     world *= clip.mm_per_unit;
+    head_axis[f] = Eigen::Vector3d(raw.head_axis[f].z(), raw.head_axis[f].x(), raw.head_axis[f].y());
   }
-  LevelFloor(clip.poses, bvh.path);
-  const double ground = LowestFootHeight(clip.poses, 2);
-  for (Pose& pose : clip.poses) pose.row(2).array() -= ground;
+  if (!mapping.landmarks_at_joints) {
+    const Eigen::Matrix3d level = LevelFloor(clip.poses, bvh.path);
+    for (Eigen::Vector3d& axis : head_axis) axis = level * axis;
+    const double ground = LowestFootHeight(clip.poses, 2);
+    for (Pose& pose : clip.poses) pose.row(2).array() -= ground;
+  }
+  clip.stature_mm = StatureMm(clip.poses, head_axis, mapping.landmarks_at_joints);
+  CheckStature(bvh.path, clip);
+  if (!mapping.landmarks_at_joints)
+    for (std::size_t f = 0; f < clip.poses.size(); ++f)
+      clip.poses[f].col(J(Joint::Head)) += kHeadCentreFraction * clip.stature_mm * head_axis[f];
 
   clip.fps = FrameRate(bvh.frame_time);
   if (options.target_fps > 0 && std::abs(options.target_fps - clip.fps) > 1e-9 * clip.fps) {

@@ -41,11 +41,13 @@
 //   and the mirror images for the right side. Left and right are the person's own.
 // A user mapping file overrides the built-in tables (see LoadJointMapping).
 //
-// Units: MocapOptions::mm_per_unit when given (> 0), else detected: the stature
-// is measured in BVH units (see EstimateStatureUnits) and the unit among mm, cm,
-// m, inch and CMU's 1/0.45 inch (56.444 mm) that gives a stature in 1.4-2.1 m is
-// chosen (their ratios exceed 2.1/1.4, so at most one fits). A stature outside
-// 1.4-2.1 m after unit handling is an Error naming the file and the stature.
+// Units: MocapOptions::mm_per_unit when given (> 0), else detected: a rough stature
+// is measured in BVH units (median Head joint height above the lowest foot point,
+// / 0.88) and the unit among mm, cm, inch, CMU's 1/0.45 inch (56.444 mm) and m that
+// gives a stature in 1.4-2.1 m is chosen (neighbouring ratios exceed 2.1/1.4, so at
+// most one fits). The stature is then measured from the skeleton in the world
+// frame (see kHeadRadiusFraction); outside 1.4-2.1 m it is an Error naming the file and the
+// stature found, never a silent guess.
 #include "hdtrack/core/skeleton.h"
 
 #include <Eigen/Core>
@@ -120,13 +122,17 @@ void BvhRestPose(const Bvh& bvh, BvhPose& out);
 
 // For each canonical landmark, the BVH joint it comes from (index into Bvh::joints),
 // and the convention that was detected ("cmu", "bandai-namco", "mixamo", "lafan1",
-// or "mapping file <path>").
+// "hdtrack", or "mapping file <path>").
 struct JointMapping {
   std::string convention;
   std::array<int, kNumJoints> bvh_joint{};
+  // hdtrack's own export: the joints are the landmarks themselves (head = head centre)
+  // and the clip is already in the calibrated world frame (no levelling, no ground shift).
+  bool landmarks_at_joints = false;
 };
 
-// Detects the naming convention from the joint names; a namespace prefix such as
+// Detects the naming convention from the joint names ("hdtrack" for hdtrack's own
+// export, bvh_export.h, whose joints carry the canonical names); a namespace prefix such as
 // "mixamorig:" or "mixamorig1:" is ignored. Error naming the file, the closest
 // convention and the joints it lacks when none matches.
 JointMapping DetectJointMapping(const Bvh& bvh);
@@ -139,15 +145,16 @@ JointMapping LoadJointMapping(const std::string& mapping_file, const Bvh& bvh);
 // ---------------------------------------------------------------------------
 // Clips in the world frame
 
-// Stature is the height of the top of the head above the ground (the silhouette
-// height of an upright person). Head-sphere centre distance from the Head joint, as
-// a fraction of stature: the Head joint (top of the neck) sits at about 0.88 of
-// stature, the head centre at about 0.94, so a head sphere of radius 0.06 x stature
-// reaches the stature.
+// Stature is the standing height to the top of the head, from the skeleton rather
+// than from the walking posture (a stooped walk has the same stature): ankle height
+// + shank + thigh + pelvis above the hips + pelvis-thorax + thorax-neck + neck to
+// head centre + head radius, segment lengths as medians over the clip (details in
+// StatureMm, mocap.cpp). The head is a sphere of radius kHeadRadiusFraction x
+// stature centred on the head landmark, which is the Head joint (top of the neck)
+// moved kHeadCentreFraction x stature along the head's axis. Renderers that draw
+// the head sphere with kHeadRadiusFraction reproduce the stature standing upright.
 inline constexpr double kHeadCentreFraction = 0.06;
-// Stature = (Head joint height above the lowest foot point) / kHeadJointStatureRatio:
-// the Head joint (top of the neck) sits at about 0.87-0.9 of stature.
-inline constexpr double kHeadJointStatureRatio = 0.88;
+inline constexpr double kHeadRadiusFraction = 0.06;
 inline constexpr double kMinStatureMm = 1400, kMaxStatureMm = 2100;
 
 struct MocapOptions {
@@ -180,10 +187,6 @@ std::vector<std::string> FindMocapFiles(const std::vector<std::string>& files_or
 // True when frame 0 looks like the cgspeed reference pose: every rotation value is
 // a whole number (and not all zero), while frame 1 is not.
 bool HasReferenceFirstFrame(const Bvh& bvh);
-
-// Stature in BVH units, from the raw joints: median over frames of the Head joint's
-// height above the clip's lowest foot point, divided by kHeadJointStatureRatio.
-double EstimateStatureUnits(const Bvh& bvh, const JointMapping& mapping, int first_frame = 0);
 
 // Linear interpolation of landmark positions at times k / target_fps, k = 0.. while
 // k / target_fps <= (N - 1) / source_fps (+1e-9 s).
