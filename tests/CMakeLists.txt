@@ -17,13 +17,14 @@ hdtrack_add_test_suite(test_core
   test_skeleton.cpp
   test_camera.cpp
   test_video.cpp
+  test_model.cpp
   test_mocap.cpp
   test_bvh_export.cpp
   test_track_csv.cpp
   test_metrics.cpp
   test_gait.cpp
 )
-target_link_libraries(test_core PRIVATE hdtrack_core)
+target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
 
 hdtrack_add_test_suite(test_app
   test_cmd_eval.cpp
@@ -38,3 +39,8 @@ target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hd
   benchmark::benchmark Threads::Threads)
 target_include_directories(hdtrack_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(hdtrack_bench PRIVATE HDTRACK_SHARED_DATA="${HDTRACK_SHARED_DATA}")
+
+hdtrack_add_test_suite(test_seg
+  test_seg.cpp
+)
+target_link_libraries(test_seg PRIVATE hdtrack_segmentation)
