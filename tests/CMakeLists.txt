@@ -34,6 +34,7 @@ target_link_libraries(test_app PRIVATE hdtrack_core nlohmann_json::nlohmann_json
 add_executable(hdtrack_bench
   bench/bench_main.cpp
   bench/bench_mocap.cpp
+  bench/bench_seg.cpp
 )
 target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   benchmark::benchmark Threads::Threads)
@@ -42,5 +43,6 @@ target_compile_definitions(hdtrack_bench PRIVATE HDTRACK_SHARED_DATA="${HDTRACK_
 
 hdtrack_add_test_suite(test_seg
   test_seg.cpp
+  test_seg_command.cpp
 )
 target_link_libraries(test_seg PRIVATE hdtrack_segmentation)
