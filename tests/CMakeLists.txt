@@ -19,6 +19,7 @@ hdtrack_add_test_suite(test_core
   test_video.cpp
   test_model.cpp
   test_mocap.cpp
+  test_bvh_export.cpp
   test_track_csv.cpp
   test_metrics.cpp
   test_gait.cpp
