@@ -16,5 +16,6 @@ struct Command {
 // (none yet: each issue adds its own)
 Command RegisterEval(CLI::App& app);
 Command RegisterSegment(CLI::App& app);
+Command RegisterCalibrate(CLI::App& app);
 
 }  // namespace hdtrack::app

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
       // One line per subcommand, e.g. app::RegisterTrain(app),
       app::RegisterEval(app),
       app::RegisterSegment(app),
+      app::RegisterCalibrate(app),
   };
 
   try {

@@ -365,7 +365,7 @@ TEST(TsaiWillson, ExtrinsicOnlyCalibrationMatchesWillson) {
   }
 }
 
-// ---- files and boards ----
+// ---- files, boards and the command ----
 
 TEST(CalibFiles, PointFileErrorsNameFileAndLine) {
   test::TempDir dir;
@@ -387,7 +387,73 @@ TEST(CalibFiles, PointFileErrorsNameFileAndLine) {
   EXPECT_DOUBLE_EQ(ParseSensor("576,576,0.023,0.023,0.023,0.023", 576, 384).dpy, 0.023);
 }
 
-TEST(CalibBoards, ImagesWithoutABoardAreAnErrorListingThem) {
+void WritePoints(const View& v, const std::string& path) {
+  std::ofstream out(path);
+  out.precision(17);
+  for (const PointPair& p : v.points)
+    out << p.world.x() << ' ' << p.world.y() << ' ' << p.world.z() << ' ' << p.image.x() << ' ' << p.image.y() << '\n';
+}
+
+TEST(CalibCommand, CameraFileLoadsBackIdenticalAndOpenCvReadsIt) {
+  test::TempDir dir;
+  std::mt19937 rng(3);
+  const TsaiIntrinsics truth = TrueIntrinsics(1.003);
+  const View cube = Observe(truth, CubePose(), CubePoints(), 0.1, &rng, "cube");
+  const std::string points = dir / "cube.dat";
+  WritePoints(cube, points);
+  const std::string yml = dir / "camera.yml", log = dir / "log.txt";
+  ASSERT_EQ(test::RunHdtrack("calibrate --points '" + points + "' --sensor 640,640,0.006,0.006,0.006,0.006 "
+                             "--image-size 640x480 --out '" + yml + "'", log), 0);
+
+  // The same calibration in-process: the file holds exactly that camera.
+  CalibrationSetup setup;
+  setup.width = 640;
+  setup.height = 480;
+  setup.sensor = ParseSensor("640,640,0.006,0.006,0.006,0.006", 640, 480);
+  const MethodReport report = Calibrate(Method::kTsai, {View{"cube.dat", LoadPointPairs(points)}}, setup);
+  const Camera& expected = report.cameras[0];
+  const Camera loaded = LoadCamera(yml);
+  EXPECT_EQ(loaded.width, 640);
+  EXPECT_EQ(loaded.height, 480);
+  EXPECT_EQ(loaded.fx, expected.fx);
+  EXPECT_EQ(loaded.fy, expected.fy);
+  EXPECT_EQ(loaded.cx, expected.cx);
+  EXPECT_EQ(loaded.cy, expected.cy);
+  EXPECT_EQ(loaded.distortion, expected.distortion);
+  EXPECT_EQ(loaded.rotation, expected.rotation);
+  EXPECT_EQ(loaded.translation, expected.translation);
+  EXPECT_EQ(loaded.reprojection_rms_px, expected.reprojection_rms_px);
+  ASSERT_TRUE(loaded.tsai.has_value());
+  EXPECT_EQ(loaded.tsai->f_mm, expected.tsai->f_mm);
+  EXPECT_EQ(loaded.tsai->kappa1, expected.tsai->kappa1);
+  EXPECT_EQ(loaded.tsai->sx, expected.tsai->sx);
+  EXPECT_EQ(loaded.tsai->dpx, 0.006);
+  EXPECT_LT(Relative(loaded.tsai->f_mm, truth.f_mm), 0.005);
+  // Saving the loaded camera again gives the same file.
+  SaveCamera(loaded, dir / "again.yml");
+  std::ifstream a(yml), b(dir / "again.yml");
+  std::stringstream sa, sb;
+  sa << a.rdbuf();
+  sb << b.rdbuf();
+  EXPECT_EQ(sa.str(), sb.str());
+
+  cv::FileStorage fs(yml, cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  cv::Mat k, d, r, t;
+  fs["camera_matrix"] >> k;
+  fs["distortion_coefficients"] >> d;
+  fs["rotation"] >> r;
+  fs["translation"] >> t;
+  EXPECT_EQ(k.at<double>(0, 0), expected.fx);
+  EXPECT_EQ(d.total(), 5u);
+  EXPECT_EQ(r.at<double>(1, 2), expected.rotation(1, 2));
+  EXPECT_EQ(t.at<double>(2, 0), expected.translation.z());
+  EXPECT_EQ(static_cast<double>(fs["reprojection_rms_px"]), expected.reprojection_rms_px);
+  EXPECT_EQ(static_cast<double>(fs["tsai_kappa1"]), expected.tsai->kappa1);
+  EXPECT_EQ(static_cast<int>(fs["image_width"]), 640);
+}
+
+TEST(CalibCommand, ImagesWithoutABoardAreAnErrorListingThem) {
   test::TempDir dir;
   int shade = 40;
   for (const char* name : {"a.png", "b.png", "c.png"}) {
@@ -397,12 +463,22 @@ TEST(CalibBoards, ImagesWithoutABoardAreAnErrorListingThem) {
   }
   try {
     DetectBoards({dir / "a.png", dir / "b.png", dir / "c.png", dir / "missing.png"}, {9, 6}, 25);
-    FAIL() << "found a board in plain images";
+    FAIL() << "found a board in noise";
   } catch (const Error& e) {
     const std::string m = e.what();
     for (const char* name : {"a.png", "b.png", "c.png"}) EXPECT_NE(m.find(dir / name), std::string::npos) << m;
     EXPECT_NE(m.find("missing.png: file not found"), std::string::npos) << m;
   }
+  const std::string log = dir / "log.txt";
+  EXPECT_EQ(test::RunHdtrack("calibrate --images '" + dir.path().string() + "' --board 9x6 --square 25 --out '" +
+                                 (dir / "camera.yml") + "'",
+                             log),
+            1);
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  for (const char* name : {"a.png", "b.png", "c.png"}) EXPECT_NE(text.str().find(name), std::string::npos) << text.str();
+  EXPECT_FALSE(std::filesystem::exists(dir / "camera.yml"));
 }
 
 // OpenCV's sample series (Debian opencv-doc): 13 boards, Zhang as OpenCV's Python gives,
