@@ -17,5 +17,6 @@ struct Command {
 Command RegisterEval(CLI::App& app);
 Command RegisterSegment(CLI::App& app);
 Command RegisterSynth(CLI::App& app);
+Command RegisterCalibrate(CLI::App& app);
 
 }  // namespace hdtrack::app

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
       app::RegisterEval(app),
       app::RegisterSegment(app),
       app::RegisterSynth(app),
+      app::RegisterCalibrate(app),
   };
 
   try {

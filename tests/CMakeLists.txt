@@ -19,11 +19,17 @@ hdtrack_add_test_suite(test_core
   test_video.cpp
   test_model.cpp
   test_mocap.cpp
+  test_bvh_export.cpp
   test_track_csv.cpp
   test_metrics.cpp
   test_gait.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
+
+hdtrack_add_test_suite(test_calib
+  test_calib.cpp
+)
+target_link_libraries(test_calib PRIVATE hdtrack_calibration)
 
 hdtrack_add_test_suite(test_render
   test_render_silhouette.cpp
