@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -309,6 +310,22 @@ TEST_F(ScorerTest, SameCostsWhateverTheThreadsAndTiles) {
   two.Score(candidates, b);  // reused between calls
   for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]) << "candidate " << i;
   EXPECT_EQ(two.Threads(), 2);
+}
+
+TEST_F(ScorerTest, PiecesBehindTheCameraOrNotFiniteAreNotDrawn) {
+  SilhouetteScorer scorer(camera, shape, 160, 120, 1);
+  scorer.SetForeground(cv::Mat::zeros(camera.height, camera.width, CV_8UC1));
+  Pose behind = truth, broken = truth;
+  behind.row(1).array() -= 20000;  // 15 m behind the camera
+  broken.col(J(Joint::LKnee)).setConstant(std::numeric_limits<double>::quiet_NaN());
+  const std::vector<Pose> candidates = {truth, behind, broken};
+  std::vector<double> costs(3);
+  scorer.Score(candidates, costs);
+  EXPECT_GT(costs[0], 500);
+  EXPECT_EQ(costs[1], 0);
+  // Only the thigh and shank touching the knee are missing.
+  EXPECT_LT(costs[2], costs[0]);
+  EXPECT_GT(costs[2], 0.6 * costs[0]);
 }
 
 TEST_F(ScorerTest, RejectsMasksOfTheWrongSizeOrType) {

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <unistd.h>
 
 namespace hdtrack::test {
 
@@ -30,7 +31,9 @@ class TempDir {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     std::string name = "hdtrack-test-";
     if (info) name += std::string(info->test_suite_name()) + "-" + info->name() + "-";
-    path_ = std::filesystem::temp_directory_path() / (name + std::to_string(std::rand()));
+    // The process id keeps concurrent runs of the same test (other worktrees, CI) apart.
+    path_ = std::filesystem::temp_directory_path() /
+            (name + std::to_string(::getpid()) + "-" + std::to_string(std::rand()));
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }

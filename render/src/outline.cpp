@@ -73,7 +73,8 @@ void OutlineProjector::AddLineInterior(const Eigen::Vector3d& a, const Eigen::Ve
 void OutlineProjector::AddCone(const Cone& cone, Outlines& out) const {
   const Eigen::Vector3d c0 = camera_.ToCamera(cone.p0), c1 = camera_.ToCamera(cone.p1);
   const double r0 = cone.r0, r1 = cone.r1;
-  if (c0.z() - r0 < kNearMm || c1.z() - r1 < kNearMm) return;
+  // (written so that non-finite coordinates are skipped too)
+  if (!(c0.z() - r0 >= kNearMm) || !(c1.z() - r1 >= kNearMm)) return;
   const Eigen::Vector3d axis = c1 - c0;
   const double length = axis.norm();
   if (length < 1e-9) return;
@@ -124,7 +125,7 @@ void OutlineProjector::AddCone(const Cone& cone, Outlines& out) const {
 void OutlineProjector::AddSphere(const Sphere& sphere, Outlines& out) const {
   const Eigen::Vector3d c = camera_.ToCamera(sphere.centre);
   const double r = sphere.radius, d = c.norm();
-  if (c.z() - r < kNearMm || d <= r) return;
+  if (!(c.z() - r >= kNearMm) || !(d > r)) return;
   // Rays from the eye graze the sphere along the circle of centre c (1 - r^2/d^2),
   // radius r sqrt(1 - r^2/d^2), in the plane perpendicular to c.
   const double shrink = 1 - r * r / (d * d);

@@ -19,8 +19,9 @@ double ProcessCpuSeconds() {
   return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
-void ScoreBatches(benchmark::State& state, int width, int height) {
-  const Camera camera = test::SideViewCamera();
+void ScoreBatches(benchmark::State& state, int width, int height, bool distorted = false) {
+  Camera camera = test::SideViewCamera();
+  if (distorted) camera.distortion << -0.30, 0.10, 0.002, -0.001, 0;  // strong barrel distortion
   render::BodyShape shape;
   // The frame's foreground: the silhouette of one walking pose at camera resolution.
   const cv::Mat foreground = render::RenderSilhouette(camera, shape, test::WalkingPose(0.2, 0.1, 30, -20));
@@ -47,12 +48,15 @@ void ScoreBatches(benchmark::State& state, int width, int height) {
 void BM_SilhouetteScore_80x60(benchmark::State& state) { ScoreBatches(state, 80, 60); }
 void BM_SilhouetteScore_160x120(benchmark::State& state) { ScoreBatches(state, 160, 120); }
 void BM_SilhouetteScore_320x240(benchmark::State& state) { ScoreBatches(state, 320, 240); }
+// Lens distortion: every outline vertex through Camera::Distort, generator images subdivided.
+void BM_SilhouetteScore_160x120_Distorted(benchmark::State& state) { ScoreBatches(state, 160, 120, true); }
 
 // Args: {threads (0 = default 2), tiles per side (0 = default)}.
 BENCHMARK(BM_SilhouetteScore_80x60)->Args({0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SilhouetteScore_160x120)->Args({0, 0})->Args({1, 0})->Args({1, 1})->Args({1, 2})->Args({1, 8})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SilhouetteScore_320x240)->Args({0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SilhouetteScore_160x120_Distorted)->Args({0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace hdtrack

@@ -36,7 +36,8 @@ struct Outlines {
 
 class OutlineProjector {
  public:
-  // Pieces that reach closer than this to the camera plane (mm) are not drawn.
+  // Pieces that reach closer than this to the camera plane (mm), or have non-finite
+  // coordinates, are not drawn.
   static constexpr double kNearMm = 10;
 
   OutlineProjector(const Camera& camera, int target_width, int target_height, double tolerance_px = 0.1);
