@@ -125,6 +125,21 @@ TEST(BvhExport, JointRotationsDoNotDependOnWhereThePersonIs) {
     }
 }
 
+// Joint rotations change smoothly, also for the "musical" walk whose arms swing high
+// (where a hinge axis taken frame by frame flips and the upper arm spins by 180 degrees).
+TEST(BvhExport, JointRotationsAreContinuous) {
+  HDTRACK_REQUIRE_DATA("mocap/bandai-namco");
+  for (const char* walk : {"dataset-1/dataset-1_walk_musical_001.bvh", "dataset-2/dataset-2_walk_normal_001.bvh"}) {
+    const std::string path = (SharedData() / "mocap/bandai-namco" / walk).string();
+    const Bvh bvh = FitBvh(LoadBvhClip(path).poses, 30);
+    double largest = 0;
+    for (int f = 1; f < bvh.num_frames; ++f)
+      for (int c = 3; c < bvh.num_channels; ++c)
+        largest = std::max(largest, std::abs(bvh.Frame(f)[c] - bvh.Frame(f - 1)[c]));
+    EXPECT_LT(largest, 60.0) << walk << ": largest change of a joint angle between frames (degrees)";
+  }
+}
+
 TEST(BvhExport, RestPoseIsAnUprightTPoseFacingZ) {
   HDTRACK_REQUIRE_DATA("mocap/bandai-namco");
   const Bvh bvh = FitBvh(LoadBvhClip(BandaiWalk()).poses, 30);

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
-#include <regex>
+#include <random>
 
 namespace hdtrack {
 namespace {
@@ -150,6 +150,40 @@ TEST(Mocap, MalformedBvhNamesFileAndLine) {
   ExpectParseError(bad_channel, 9, "unknown channel 'Wrotation'");
 }
 
+// Random edits (insert, delete, replace, truncate) of a valid file: the reader either
+// parses it or throws hdtrack::Error naming the file; any other exception or a crash fails.
+TEST(Mocap, MutatedFilesParseOrFailCleanly) {
+  std::mt19937 rng(20240611);
+  const std::string base = SmallBvh();
+  const std::string alphabet = "{}0123456789.-+eE \t\r\nXYZrotaionpsJOINTEnd Site:#nainf";
+  int parsed = 0, rejected = 0;
+  BvhPose pose;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string text = base;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t at = rng() % (text.size() + 1);
+      const char c = alphabet[rng() % alphabet.size()];
+      switch (rng() % 4) {
+        case 0: text.insert(text.begin() + static_cast<std::ptrdiff_t>(at), c); break;
+        case 1: if (at < text.size()) text.erase(at, 1); break;
+        case 2: if (at < text.size()) text[at] = c; break;
+        default: text.resize(at); break;
+      }
+    }
+    try {
+      const Bvh bvh = ParseBvhText(text, "fuzz.bvh");
+      for (int f = 0; f < bvh.num_frames; ++f) BvhForwardKinematics(bvh, f, pose);
+      ++parsed;
+    } catch (const Error& error) {
+      ++rejected;
+      ASSERT_EQ(std::string(error.what()).rfind("fuzz.bvh", 0), 0u) << error.what();
+    }
+  }
+  EXPECT_GT(parsed, 100);
+  EXPECT_GT(rejected, 1000);
+}
+
 TEST(Mocap, MissingFileIsAnError) {
   try {
     ParseBvh("/nonexistent/walk.bvh");
@@ -244,6 +278,35 @@ TEST(MocapData, EveryFileLoadsWithPlausibleLandmarks) {
   ASSERT_FALSE(bandai_statures.empty());
   const auto [lo, hi] = std::minmax_element(bandai_statures.begin(), bandai_statures.end());
   EXPECT_LT(*hi - *lo, 0.02 * *lo) << "Bandai statures from " << *lo << " to " << *hi << " mm";
+}
+
+// The same on a real file, through the whole import (mapping, units, floor).
+TEST(MocapData, MutatedRealFileImportsOrFailsCleanly) {
+  HDTRACK_REQUIRE_DATA("mocap/bandai-namco");
+  std::ifstream in(BandaiWalk(), std::ios::binary);
+  const std::string base((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t motion = base.find("MOTION");
+  ASSERT_NE(motion, std::string::npos);
+  std::mt19937 rng(7);
+  const std::string alphabet = "{}0123456789.-e \n9999999999JOINT";
+  int imported = 0, rejected = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    std::string text = base;
+    for (int e = 0; e < 3; ++e) {
+      // Mostly the hierarchy and the first frames, where the structure is.
+      const std::size_t at = rng() % (trial % 2 ? motion + 2000 : text.size());
+      text[at] = alphabet[rng() % alphabet.size()];
+    }
+    try {
+      const MocapClip clip = BvhToClip(ParseBvhText(text, "fuzz.bvh"));
+      for (const Pose& pose : clip.poses) ASSERT_TRUE(pose.allFinite());
+      ++imported;
+    } catch (const Error& error) {
+      ++rejected;
+      ASSERT_EQ(std::string(error.what()).rfind("fuzz.bvh", 0), 0u) << error.what();
+    }
+  }
+  EXPECT_GT(imported + rejected, 59);
 }
 
 TEST(MocapData, CmuReferencePoseIsDroppedAndResampled) {

@@ -29,7 +29,7 @@ enum class Fit {
 };
 
 // Which direction fixes the twist for Fit::Aim.
-enum class Hint { None, ShoulderLine, TorsoUp, ShankUp };
+enum class Hint { None, ShoulderLine, TorsoUp, KneeAxis };
 
 struct ExportJoint {
   const char* name;
@@ -54,11 +54,11 @@ const std::vector<ExportJoint>& ExportJoints() {
       {"pelvis", -1, Joint::Pelvis, Fit::Root, Joint::Pelvis, kNone, Hint::None, kNone, 0, kNone},
       {"l_hip", 0, Joint::LHip, Fit::LimbUpper, Joint::LKnee, -kUp, Hint::None, kLeft, -1, kNone},
       {"l_knee", 1, Joint::LKnee, Fit::LimbLower, Joint::LAnkle, -kUp, Hint::None, kLeft, -1, kNone},
-      {"l_ankle", 2, Joint::LAnkle, Fit::Aim, Joint::LToe, kForward, Hint::ShankUp, kUp, 0, kNone},
+      {"l_ankle", 2, Joint::LAnkle, Fit::Aim, Joint::LToe, kForward, Hint::KneeAxis, kLeft, 0, kNone},
       {"l_toe", 3, Joint::LToe, Fit::Leaf, Joint::LToe, kNone, Hint::None, kNone, 0, kForward},
       {"r_hip", 0, Joint::RHip, Fit::LimbUpper, Joint::RKnee, -kUp, Hint::None, kLeft, -1, kNone},
       {"r_knee", 5, Joint::RKnee, Fit::LimbLower, Joint::RAnkle, -kUp, Hint::None, kLeft, -1, kNone},
-      {"r_ankle", 6, Joint::RAnkle, Fit::Aim, Joint::RToe, kForward, Hint::ShankUp, kUp, 0, kNone},
+      {"r_ankle", 6, Joint::RAnkle, Fit::Aim, Joint::RToe, kForward, Hint::KneeAxis, kLeft, 0, kNone},
       {"r_toe", 7, Joint::RToe, Fit::Leaf, Joint::RToe, kNone, Hint::None, kNone, 0, kForward},
       {"spine", 0, Joint::Pelvis, Fit::Aim, Joint::Thorax, kUp, Hint::ShoulderLine, kLeft, 0, kNone},
       {"thorax", 9, Joint::Thorax, Fit::Aim, Joint::Neck, kUp, Hint::ShoulderLine, kLeft, 0, kNone},
@@ -110,22 +110,31 @@ Matrix3d Kabsch(std::span<const Vector3d> rest, std::span<const Vector3d> observ
   return svd.matrixV() * correction * svd.matrixU().transpose();
 }
 
-// Hinge axis of a two-bone limb: upper x lower, with the sign of the fallback
-// "upper x (bend_side * parent forward)"; blends into the fallback as the limb
-// straightens (sin of the bend angle from 5 to 25 degrees) so the twist stays smooth.
-Vector3d HingeAxis(const Vector3d& upper, const Vector3d& lower, const Vector3d& parent_forward, double bend_side) {
-  const Vector3d u = upper.normalized(), f = lower.normalized();
-  Vector3d fallback = u.cross(bend_side * parent_forward);
-  fallback = fallback.norm() > 1e-9 ? fallback.normalized() : Frame(u, parent_forward).col(2);
-  Vector3d bend = u.cross(f);
+// Unit part of v perpendicular to unit u, or zero when v is (nearly) along u.
+Vector3d PerpendicularUnit(const Vector3d& v, const Vector3d& u) {
+  const Vector3d p = v - v.dot(u) * u;
+  const double n = p.norm();
+  return n > 1e-6 * std::max(1.0, v.norm()) ? Vector3d(p / n) : Vector3d::Zero();
+}
+
+// Hinge axis of a two-bone limb: upper x lower, signed like `reference` (a hinge
+// does not flip: hyper-extension keeps the axis). As the limb straightens (sine of
+// the bend from 5 to 25 degrees) it blends into the reference, so the twist stays
+// smooth where the bend plane is undefined. The reference is the previous frame's
+// axis carried along by the parent's rotation, or on the first frame the anatomical
+// axis "upper x (bend_side x parent forward)".
+Vector3d HingeAxis(const Vector3d& upper, const Vector3d& lower, const Vector3d& reference) {
+  const Vector3d u = upper.normalized();
+  const Vector3d fallback = PerpendicularUnit(reference, u);
+  Vector3d bend = u.cross(lower.normalized());
   const double sine = bend.norm();
+  if (fallback.isZero()) return sine > 1e-9 ? Vector3d(bend / sine) : Frame(u, Vector3d::UnitZ()).col(2);
   if (sine < 1e-12) return fallback;
   bend /= sine;
-  if (bend.dot(fallback) < 0) bend = -bend;  // a hinge does not flip: hyper-extension keeps the axis
+  if (bend.dot(fallback) < 0) bend = -bend;
   const double lo = std::sin(5.0 * std::numbers::pi / 180), hi = std::sin(25.0 * std::numbers::pi / 180);
   const double w = std::clamp((sine - lo) / (hi - lo), 0.0, 1.0);
-  const Vector3d axis = w * bend + (1.0 - w) * fallback;
-  return axis.norm() > 1e-9 ? axis.normalized() : fallback;
+  return (w * bend + (1.0 - w) * fallback).normalized();  // both unit, same side: never zero
 }
 
 // Euler angles (degrees) of R = Rz(a) Rx(b) Ry(c):
@@ -235,17 +244,26 @@ Vector3d HintDirection(const ExportJoint& joint, const Pose& p) {
   switch (joint.hint) {
     case Hint::ShoulderLine: return Col(p, Joint::LShoulder) - Col(p, Joint::RShoulder);
     case Hint::TorsoUp: return Col(p, Joint::Neck) - Col(p, Joint::Thorax);
-    case Hint::ShankUp:
-      return Col(p, joint.origin == Joint::LAnkle ? Joint::LKnee : Joint::RKnee) - Col(p, joint.origin);
+    case Hint::KneeAxis:  // handled by FitRotations, which knows the knee's hinge axis
     case Hint::None: break;
   }
   return kUp;
 }
 
+// Hinge axes of the previous frame, in their limb's parent frame (indexed by the
+// limb's upper export joint), for continuity from frame to frame.
+struct HingeMemory {
+  std::vector<Vector3d> local_axis;
+  std::vector<char> valid;
+};
+
 // World rotations of every export joint for one pose (BVH axes).
-void FitRotations(const Pose& p, const Skeleton& skeleton, std::vector<Matrix3d>& global) {
+void FitRotations(const Pose& p, const Skeleton& skeleton, HingeMemory& memory, std::vector<Matrix3d>& global) {
   const std::vector<ExportJoint>& joints = ExportJoints();
   global.resize(joints.size());
+  memory.local_axis.resize(joints.size(), Vector3d::Zero());
+  memory.valid.resize(joints.size(), 0);
+  std::vector<Vector3d> hinge(joints.size(), Vector3d::Zero());  // world hinge axis per limb joint
   for (std::size_t j = 0; j < joints.size(); ++j) {
     const ExportJoint& joint = joints[j];
     const Vector3d origin = Col(p, joint.origin);
@@ -260,23 +278,30 @@ void FitRotations(const Pose& p, const Skeleton& skeleton, std::vector<Matrix3d>
         break;
       }
       case Fit::Aim: {
-        global[j] = AlignFrames(Frame(Col(p, joint.aim) - origin, HintDirection(joint, p)),
-                                Frame(joint.rest_dir, joint.rest_hint));
+        // The foot's twist follows the knee's hinge axis (ankle and knee flex about
+        // nearly parallel axes), which stays defined when the foot points down.
+        const Vector3d hint = joint.hint == Hint::KneeAxis ? hinge[joint.parent] : HintDirection(joint, p);
+        global[j] = AlignFrames(Frame(Col(p, joint.aim) - origin, hint), Frame(joint.rest_dir, joint.rest_hint));
         break;
       }
-      case Fit::LimbUpper:
+      case Fit::LimbUpper: {
+        const ExportJoint& lower = joints[j + 1];
+        const Vector3d upper_bone = Col(p, joint.aim) - origin;
+        const Vector3d lower_bone = Col(p, lower.aim) - Col(p, lower.origin);
+        const Matrix3d& parent = global[joint.parent];
+        const Vector3d reference = memory.valid[j]
+                                       ? Vector3d(parent * memory.local_axis[j])
+                                       : upper_bone.normalized().cross(joint.bend_side * (parent * kForward));
+        hinge[j] = hinge[j + 1] = HingeAxis(upper_bone, lower_bone, reference);
+        memory.local_axis[j] = parent.transpose() * hinge[j];
+        memory.valid[j] = 1;
+        [[fallthrough]];
+      }
       case Fit::LimbLower: {
-        // The limb's upper joint is this one (LimbUpper) or the parent (LimbLower).
-        const std::size_t upper = joint.fit == Fit::LimbUpper ? j : static_cast<std::size_t>(joint.parent);
-        const ExportJoint& top = joints[upper];
-        const Vector3d upper_bone = Col(p, top.aim) - Col(p, top.origin);
-        const ExportJoint& lower_joint = joints[upper + 1];
-        const Vector3d lower_bone = Col(p, lower_joint.aim) - Col(p, lower_joint.origin);
-        const Vector3d parent_forward = global[top.parent] * kForward;
-        const Vector3d axis = HingeAxis(upper_bone, lower_bone, parent_forward, top.bend_side);
-        const Vector3d bone = joint.fit == Fit::LimbUpper ? upper_bone : lower_bone;
-        // Frame(bone, axis x bone) has e3 = axis; the rest frame likewise.
-        global[j] = AlignFrames(Frame(bone, axis.cross(bone)), Frame(joint.rest_dir, joint.rest_hint.cross(joint.rest_dir)));
+        // Frame(bone, axis x bone) has e3 = the hinge axis; the rest frame likewise.
+        const Vector3d bone = Col(p, joint.aim) - origin;
+        global[j] = AlignFrames(Frame(bone, hinge[j].cross(bone)),
+                                Frame(joint.rest_dir, joint.rest_hint.cross(joint.rest_dir)));
         break;
       }
       case Fit::Leaf: global[j] = global[joint.parent]; break;
@@ -321,25 +346,22 @@ void WriteJoint(std::ostream& out, const Bvh& bvh, const std::vector<std::vector
 Bvh FitBvh(const PoseSequence& world_poses_mm, double fps, const BvhExportOptions& options) {
   if (!(fps > 0)) throw Error("BVH export: the frame rate must be positive");
   if (!(options.mm_per_unit > 0)) throw Error("BVH export: mm per unit must be positive");
-  // Frames without an estimate repeat the previous one (leading gaps: the first estimate).
-  std::vector<Pose> poses;
-  poses.reserve(world_poses_mm.size());
+  // Only frames with an estimate are fitted; the others copy the previous written
+  // row (leading gaps: the first estimate's row).
   std::vector<Pose> estimated;
-  for (const Pose& pose : world_poses_mm)
-    if (pose.allFinite()) estimated.push_back(ToBvhAxes(pose, options.mm_per_unit));
-  if (estimated.empty()) throw Error("BVH export: no frame has an estimate");
-  std::size_t next = 0;
-  for (const Pose& pose : world_poses_mm) {
-    if (pose.allFinite()) ++next;
-    poses.push_back(estimated[next == 0 ? 0 : next - 1]);
+  std::vector<int> source_row(world_poses_mm.size());  // row of `estimated` each frame shows
+  for (std::size_t f = 0; f < world_poses_mm.size(); ++f) {
+    if (world_poses_mm[f].allFinite()) estimated.push_back(ToBvhAxes(world_poses_mm[f], options.mm_per_unit));
+    source_row[f] = std::max(0, static_cast<int>(estimated.size()) - 1);
   }
+  if (estimated.empty()) throw Error("BVH export: no frame has an estimate");
 
   const std::vector<ExportJoint>& joints = ExportJoints();
   const Skeleton skeleton = MeasureSkeleton(estimated);
   Bvh bvh;
   bvh.path = "(fitted)";
   bvh.frame_time = 1.0 / fps;
-  bvh.num_frames = static_cast<int>(poses.size());
+  bvh.num_frames = static_cast<int>(world_poses_mm.size());
   std::vector<int> joint_index(joints.size());  // export joint -> index in bvh.joints
   for (std::size_t j = 0; j < joints.size(); ++j) {
     BvhJoint joint;
@@ -363,16 +385,18 @@ Bvh FitBvh(const PoseSequence& world_poses_mm, double fps, const BvhExportOption
     }
   }
 
-  bvh.motion.resize(static_cast<std::size_t>(bvh.num_frames) * bvh.num_channels);
+  // Fit the estimated poses in order (hinge axes carry over from one to the next).
+  const auto row_size = static_cast<std::size_t>(bvh.num_channels);
+  std::vector<double> fitted(estimated.size() * row_size);
   std::vector<Matrix3d> global;
-  for (int f = 0; f < bvh.num_frames; ++f) {
-    const Pose& p = poses[f];
-    FitRotations(p, skeleton, global);
-    double* values = bvh.motion.data() + static_cast<std::size_t>(f) * bvh.num_channels;
-    const double* previous = f > 0 ? values - bvh.num_channels : nullptr;
+  HingeMemory memory;
+  for (std::size_t e = 0; e < estimated.size(); ++e) {
+    const Pose& p = estimated[e];
+    FitRotations(p, skeleton, memory, global);
+    double* values = fitted.data() + e * row_size;
+    const double* previous = e > 0 ? values - row_size : nullptr;
     for (std::size_t j = 0; j < joints.size(); ++j) {
-      const BvhJoint& joint = bvh.joints[joint_index[j]];
-      int column = joint.first_channel;
+      int column = bvh.joints[joint_index[j]].first_channel;
       if (joints[j].parent < 0)
         for (int axis = 0; axis < 3; ++axis) values[column++] = p(axis, J(Joint::Pelvis));
       const Matrix3d local = joints[j].parent < 0 ? global[j] : global[joints[j].parent].transpose() * global[j];
@@ -381,6 +405,10 @@ Bvh FitBvh(const PoseSequence& world_poses_mm, double fps, const BvhExportOption
         values[column] = previous ? Unwrap(euler[k], previous[column]) : euler[k];
     }
   }
+  bvh.motion.resize(static_cast<std::size_t>(bvh.num_frames) * row_size);
+  for (int f = 0; f < bvh.num_frames; ++f)
+    std::copy_n(fitted.data() + static_cast<std::size_t>(source_row[f]) * row_size, row_size,
+                bvh.motion.data() + static_cast<std::size_t>(f) * row_size);
   return bvh;
 }
 

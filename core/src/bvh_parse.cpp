@@ -5,6 +5,7 @@
 #include "hdtrack/core/log.h"
 #include "hdtrack/core/mocap.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -25,6 +26,7 @@ class Cursor {
   [[nodiscard]] Error ErrorHere(const std::string& what) const { return ErrorAt(name_, line_, what); }
   int line() const { return line_; }
   bool AtEnd() const { return pos_ >= text_.size(); }
+  std::size_t Remaining() const { return text_.size() - std::min(pos_, text_.size()); }
 
   // Skips spaces and tabs (and '\r') but not newlines.
   void SkipBlanks() {
@@ -177,7 +179,13 @@ void ParseChannels(Cursor& cursor, BvhJoint& joint, int& num_channels) {
 }
 
 // Parses "{ OFFSET .. CHANNELS .. (JOINT ..|End Site ..)* }" for the joint just named.
-void ParseJointBody(Cursor& cursor, Bvh& bvh, int index, bool brace_already_read) {
+// Deeper nesting than any body needs is a malformed (or hostile) file; the limit
+// keeps the recursion far from the stack's end.
+constexpr int kMaxJointDepth = 256;
+
+void ParseJointBody(Cursor& cursor, Bvh& bvh, int index, bool brace_already_read, int depth) {
+  if (depth > kMaxJointDepth)
+    throw cursor.ErrorHere("joints nested deeper than " + std::to_string(kMaxJointDepth) + " levels");
   if (!brace_already_read) cursor.Expect("{");
   ParseOffset(cursor, bvh.joints[index]);
   if (cursor.PeekToken() == "CHANNELS") {
@@ -194,7 +202,7 @@ void ParseJointBody(Cursor& cursor, Bvh& bvh, int index, bool brace_already_read
       bool brace = false;
       child.name = JointNameFromLine(cursor, brace);
       bvh.joints.push_back(std::move(child));
-      ParseJointBody(cursor, bvh, static_cast<int>(bvh.joints.size()) - 1, brace);
+      ParseJointBody(cursor, bvh, static_cast<int>(bvh.joints.size()) - 1, brace, depth + 1);
     } else if (token == "End") {
       BvhJoint site;
       site.line = cursor.line();
@@ -224,7 +232,7 @@ void ParseHierarchy(Cursor& cursor, Bvh& bvh) {
   bool brace = false;
   root.name = JointNameFromLine(cursor, brace);
   bvh.joints.push_back(std::move(root));
-  ParseJointBody(cursor, bvh, 0, brace);
+  ParseJointBody(cursor, bvh, 0, brace, 0);
   const std::string_view next = cursor.PeekToken();
   if (next == "ROOT") throw cursor.ErrorHere("more than one ROOT is not supported");
   if (next == "}") throw cursor.ErrorHere("unbalanced '}' after the ROOT joint");
@@ -238,6 +246,7 @@ void ParseMotionHeader(Cursor& cursor, Bvh& bvh) {
   else if (token != "Frames:") throw cursor.ErrorHere("expected 'Frames:', found " + Cursor::Describe(token));
   bvh.num_frames = cursor.Integer("the frame count");
   if (bvh.num_frames < 0) throw cursor.ErrorHere("negative frame count");
+  if (bvh.num_channels == 0) throw cursor.ErrorHere("the hierarchy declares no channels");
   cursor.Expect("Frame");
   token = cursor.Token();
   if (token == "Time") cursor.Expect(":");
@@ -248,7 +257,9 @@ void ParseMotionHeader(Cursor& cursor, Bvh& bvh) {
 
 void ParseMotion(Cursor& cursor, Bvh& bvh) {
   const std::size_t n = static_cast<std::size_t>(bvh.num_channels);
-  bvh.motion.resize(static_cast<std::size_t>(bvh.num_frames) * n);
+  // Grown as frames are read: a bogus frame count must not allocate gigabytes. Each
+  // value takes at least two bytes ("0 "), which bounds the first reservation.
+  bvh.motion.reserve(std::min(static_cast<std::size_t>(bvh.num_frames) * n, cursor.Remaining() / 2 + 1));
   cursor.RestOfLine();  // the rest of the Frame Time line
   for (int frame = 0; frame < bvh.num_frames; ++frame) {
     cursor.SkipWhitespace();  // blank lines between frames are tolerated
@@ -256,12 +267,11 @@ void ParseMotion(Cursor& cursor, Bvh& bvh) {
       throw cursor.ErrorHere("motion section truncated: found " + std::to_string(frame) + " of " +
                              std::to_string(bvh.num_frames) + " declared frames");
     if (frame == 0) bvh.motion_line = cursor.line();
-    double* values = bvh.motion.data() + frame * n;
     for (std::size_t c = 0; c < n; ++c) {
       if (cursor.AtLineEnd())
         throw cursor.ErrorHere("frame " + std::to_string(frame) + " has " + std::to_string(c) + " values, expected " +
                                std::to_string(n));
-      values[c] = cursor.NumberOnLine("a channel value");
+      bvh.motion.push_back(cursor.NumberOnLine("a channel value"));
     }
     if (!cursor.AtLineEnd())
       throw cursor.ErrorHere("frame " + std::to_string(frame) + " has more than the expected " + std::to_string(n) +

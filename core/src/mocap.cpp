@@ -109,10 +109,16 @@ const std::array<Convention, 5>& Conventions() {
   return conventions;
 }
 
-// "mixamorig1:LeftArm" -> "LeftArm".
+// "mixamorig1:LeftArm" -> "LeftArm"; also "mixamorig_LeftArm", as some tools
+// rewrite the ':' of Mixamo names.
 std::string_view WithoutNamespace(std::string_view name) {
   const std::size_t colon = name.rfind(':');
-  return colon == std::string_view::npos ? name : name.substr(colon + 1);
+  if (colon != std::string_view::npos) return name.substr(colon + 1);
+  if (name.starts_with("mixamorig")) {
+    const std::size_t underscore = name.find('_');
+    if (underscore != std::string_view::npos) return name.substr(underscore + 1);
+  }
+  return name;
 }
 
 int FindJointIgnoringNamespace(const Bvh& bvh, std::string_view name) {
@@ -155,6 +161,10 @@ RawLandmarks ExtractRawLandmarks(const Bvh& bvh, const JointMapping& mapping, in
   for (int f = 0; f < frames; ++f) {
     BvhForwardKinematics(bvh, first_frame + f, fk);
     for (int j = 0; j < kNumJoints; ++j) raw.poses[f].col(j) = fk.position[mapping.bvh_joint[j]];
+    // Absurd values would turn into inf/NaN further on (and NaN breaks sorting).
+    if (!(raw.poses[f].cwiseAbs().maxCoeff() < 1e9))
+      throw ErrorAt(bvh.path, bvh.motion_line + first_frame + f,
+                    "joint positions out of range (beyond 1e9 units) in frame " + std::to_string(first_frame + f));
     raw.head_axis[f] = fk.rotation[head] * head_axis;
   }
   return raw;
@@ -443,8 +453,7 @@ JointMapping LoadJointMapping(const std::string& mapping_file, const Bvh& bvh) {
                     "landmark '" + canonical + "' already mapped at line " + std::to_string(defined_at[joint]));
     int index = bvh.FindJoint(bvh_name);
     if (index < 0) index = FindJointIgnoringNamespace(bvh, bvh_name);
-    if (index < 0 || bvh.joints[index].end_site)
-      throw ErrorAt(mapping_file, line_number, "joint '" + bvh_name + "' is not in " + bvh.path);
+    if (index < 0) throw ErrorAt(mapping_file, line_number, "joint '" + bvh_name + "' is not in " + bvh.path);
     mapping.bvh_joint[joint] = index;
     defined_at[joint] = line_number;
   }

@@ -21,9 +21,10 @@
 // aligns its rest direction with the tracked bone direction, with the twist about
 // the bone taken from a plane where there is one: torso, neck and head from the
 // shoulder line; collars from the torso's up direction; arms and legs from the
-// limb's bend plane (hinge axis = upper x lower bone; near a straight limb it blends
-// into the axis "upper x forward" of the parent, so the twist stays smooth); feet
-// from the shank. Head, toes and wrists keep their parent's orientation.
+// limb's bend plane (hinge axis = upper x lower bone, its sign kept from frame to
+// frame; near a straight limb it blends into the previous frame's axis carried by
+// the parent, so the twist stays smooth); feet from the knee's hinge axis. Head,
+// toes and wrists keep their parent's orientation.
 //
 // Units: centimetres by default (as in most BVH files; in Blender import with
 // Scale 0.01 to get metres). World (x, y, z) mm maps to BVH (y, z, x) / mm_per_unit,

@@ -133,11 +133,14 @@ struct JointMapping {
 
 // Detects the naming convention from the joint names ("hdtrack" for hdtrack's own
 // export, bvh_export.h, whose joints carry the canonical names); a namespace prefix such as
-// "mixamorig:" or "mixamorig1:" is ignored. Error naming the file, the closest
+// "mixamorig:" or "mixamorig1:" (or "mixamorig_") is ignored. Error naming the file, the closest
 // convention and the joints it lacks when none matches.
 JointMapping DetectJointMapping(const Bvh& bvh);
 // Reads a mapping file: one `canonical_name bvh_joint_name` per line, '#' starts a
 // comment, blank lines ignored; every canonical landmark must be mapped exactly once.
+// The BVH name is the rest of the line (it may contain spaces); an End Site is named
+// "<its joint>/End Site" (e.g. "LeftFoot/End Site" for a skeleton without toes).
+// The head is treated as a Head joint (moved to the head-sphere centre).
 // Errors name the file and line (unknown landmark, joint not in the BVH, duplicate,
 // missing landmarks).
 JointMapping LoadJointMapping(const std::string& mapping_file, const Bvh& bvh);
