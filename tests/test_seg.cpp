@@ -104,6 +104,24 @@ TEST_F(SegModel, VectorisedClassesMatchThePerPixelDefinition) {
   EXPECT_LT(disagree, 10) << "float kernel vs double definition (only threshold ties may differ)";
 }
 
+TEST_F(SegModel, SlowUpdateFollowsTheBackgroundButNotThePerson) {
+  cv::Mat drifted;
+  background_.convertTo(drifted, -1, 1.0, 3.0);  // the scene brightens by 3 grey levels
+  seg::SegmenterOptions options;
+  options.update_rate = 0.2;
+  seg::Segmenter segmenter(model_, options);
+  test::Scene scene;
+  for (int i = 0; i < 25; ++i) {
+    scene = test::MakeScene(drifted, rng_, 2.0, true, false, {160, 230}, 200);
+    segmenter.Segment(scene.frame);
+  }
+  const cv::Mat& mean = segmenter.Model().Mean();
+  const cv::Point outside(20, 20), inside(160, 100);  // background; the figure's torso
+  ASSERT_EQ(scene.truth.at<uchar>(inside), 255);
+  EXPECT_NEAR(mean.at<cv::Vec3f>(outside)[1], drifted.at<cv::Vec3b>(outside)[1], 1.0);
+  EXPECT_NEAR(mean.at<cv::Vec3f>(inside)[1], model_.Mean().at<cv::Vec3f>(inside)[1], 0.01);
+}
+
 // Noisier training must widen the thresholds in grey levels: a chromatic perturbation of
 // fixed size is foreground against a quiet model and background against a noisy one.
 TEST(SegThresholds, FollowTheTrainingNoise) {

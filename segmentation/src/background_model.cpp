@@ -371,15 +371,26 @@ void BackgroundModel::Update(const cv::Mat& frame_bgr, const cv::Mat& classes, d
   CheckFrame(frame_bgr, Size(), 0, "frame");
   if (classes.size() != Size() || classes.type() != CV_8U) throw Error("background update: classes image mismatch");
   const float keep = static_cast<float>(1 - rate), take = static_cast<float>(rate);
-  for (int y = 0; y < Height(); ++y) {
-    const auto* f = frame_bgr.ptr<cv::Vec3b>(y);
-    const auto* k = classes.ptr<std::uint8_t>(y);
-    auto* e = mean_.ptr<cv::Vec3f>(y);
-    for (int x = 0; x < Width(); ++x) {
-      if (k[x] != static_cast<std::uint8_t>(PixelClass::Background)) continue;
-      for (int c = 0; c < 3; ++c) e[x][c] = keep * e[x][c] + take * f[x][c];
-      PrecomputePixel(y * Width() + x);
+  const int n = Width() * Height();
+  const cv::Mat frame = frame_bgr.isContinuous() ? frame_bgr : frame_bgr.clone();
+  const auto* f = frame.ptr<std::uint8_t>();
+  const auto* k = classes.ptr<std::uint8_t>();
+  auto* e = mean_.ptr<cv::Vec3f>();
+  float* m[3] = {m_[0].ptr<float>(), m_[1].ptr<float>(), m_[2].ptr<float>()};
+  const float* w[3] = {w_[0].ptr<float>(), w_[1].ptr<float>(), w_[2].ptr<float>()};
+  float* dn = dn_.ptr<float>();
+  for (int i = 0; i < n; ++i) {
+    if (k[i] != static_cast<std::uint8_t>(PixelClass::Background)) continue;
+    // Only E changes: with w'_c = 1 / (s_c b)^2 kept, Dn = sum_c E_c^2 w'_c and
+    // m_c = E_c w'_c / Dn (the b^2 cancels), so no division by s or b is redone.
+    float d = 0, floored[3];
+    for (int c = 0; c < 3; ++c) {
+      e[i][c] = keep * e[i][c] + take * f[3 * i + c];
+      floored[c] = std::max(e[i][c], static_cast<float>(kMinMean));
+      d += floored[c] * floored[c] * w[c][i];
     }
+    dn[i] = d;
+    for (int c = 0; c < 3; ++c) m[c][i] = floored[c] * w[c][i] / d;
   }
 }
 
