@@ -4,6 +4,7 @@ add_executable(hdtrack
   progress.cpp
   cmd_eval.cpp
   cmd_segment.cpp
+  background_options.cpp
 )
 target_link_libraries(hdtrack PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/video/background_segm.hpp>
 
+#include "background_options.h"
 #include "command.h"
 #include "hdtrack/core/camera.h"
 #include "hdtrack/core/error.h"
@@ -31,11 +32,10 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SegmentArgs {
-  std::string video, background, out, truth_masks, camera, truth;
-  int bg_frames = 0;
+  std::string video, out, truth_masks, camera, truth;
+  BackgroundArgs background;
   bool classes = false, parallel = false;
-  double detection_rate = 0.999, noise_floor = 2.0, update_rate = 0, stature_mm = 0;
-  int min_blob_area = 200;
+  double update_rate = 0, stature_mm = 0;
 };
 
 std::string FrameName(long frame) {
@@ -148,11 +148,7 @@ void PrintScores(const std::vector<const MethodScores*>& methods, long frames, c
 
 int RunSegment(SegmentArgs args) {
   VideoReader video(args.video);
-  seg::BackgroundSource source;
-  if (!args.background.empty())
-    source = seg::BackgroundSource::FromPath(args.background);
-  else
-    source = seg::BackgroundSource::LeadingFrames(args.bg_frames > 0 ? args.bg_frames : 30);
+  const seg::BackgroundSource source = BackgroundSourceFrom(args.background);
 
   std::optional<Camera> camera;
   if (!args.camera.empty()) {
@@ -170,10 +166,7 @@ int RunSegment(SegmentArgs args) {
     truth_pelvis = TruthPelvis(args.truth);
   }
 
-  seg::SegmenterOptions options;
-  options.model.detection_rate = args.detection_rate;
-  options.model.image_noise_sigma = args.noise_floor;
-  options.blob.min_area = args.min_blob_area;
+  seg::SegmenterOptions options = SegmenterOptionsFrom(args.background);
   options.classes = args.classes;
   options.parallel = args.parallel;
   options.update_rate = args.update_rate;
@@ -279,19 +272,10 @@ Command RegisterSegment(CLI::App& app) {
   auto args = std::make_shared<SegmentArgs>();
   CLI::App* cli = app.add_subcommand("segment", "Background subtraction alone (Horprasert et al. 1999): one mask per frame");
   cli->add_option("--video", args->video, "Input video")->required();
-  auto* background = cli->add_option("--background", args->background,
-                                     "Empty scene: an image, or a video whose frames train the model");
-  auto* bg_frames = cli->add_option("--bg-frames", args->bg_frames,
-                                    "The first N frames of the input video are the empty scene (default 30)");
-  background->excludes(bg_frames);
+  AddBackgroundOptions(cli, args->background);
   cli->add_option("--out", args->out, "Output folder: 000000.png, ... and foreground.csv")->required();
   cli->add_flag("--classes", args->classes, "Also write colour class images to OUT/classes/ "
                 "(black background, white foreground, blue shadow, yellow highlight)");
-  cli->add_option("--detection-rate", args->detection_rate,
-                  "Share of training pixels each threshold keeps as background (default 0.999)");
-  cli->add_option("--min-blob-area", args->min_blob_area, "Smallest person blob, pixels (default 200)");
-  cli->add_option("--noise-floor", args->noise_floor,
-                  "Noise (grey levels) assumed with a background image (default 2; raised to the first frame's)");
   cli->add_option("--update-rate", args->update_rate, "Slow update of background pixels' mean per frame (default 0)");
   cli->add_flag("--parallel", args->parallel, "Classify over all cores");
   cli->add_option("--truth-masks", args->truth_masks,

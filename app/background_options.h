@@ -1,0 +1,30 @@
+#pragma once
+// The background-subtraction options shared by the commands that segment video
+// (`hdtrack segment`, `hdtrack track`): where the empty scene comes from and the model's
+// main settings, added to a subcommand in one call.
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "hdtrack/segmentation/segmenter.h"
+
+namespace hdtrack::app {
+
+struct BackgroundArgs {
+  std::string background;  // --background: image or video of the empty scene
+  int bg_frames = 0;       // --bg-frames: the first N frames of the input (default 30)
+  double detection_rate = 0.999;
+  double noise_floor = 2.0;
+  int min_blob_area = 200;
+};
+
+// Adds --background, --bg-frames (mutually exclusive), --detection-rate, --noise-floor and
+// --min-blob-area to `cli`, writing into `args` (which must outlive the parse).
+void AddBackgroundOptions(CLI::App* cli, BackgroundArgs& args);
+
+// The background source the options name (--bg-frames 30 when neither is given).
+seg::BackgroundSource BackgroundSourceFrom(const BackgroundArgs& args);
+
+// Segmenter options with the model and blob settings of `args` (the rest default).
+seg::SegmenterOptions SegmenterOptionsFrom(const BackgroundArgs& args);
+
+}  // namespace hdtrack::app
