@@ -12,6 +12,7 @@ add_library(hdtrack_core
   src/model_file.cpp
   src/bvh_parse.cpp
   src/mocap.cpp
+  src/bvh_export.cpp
   src/track_csv.cpp
   src/projection.cpp
   src/metrics.cpp
