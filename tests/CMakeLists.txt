@@ -26,6 +26,11 @@ hdtrack_add_test_suite(test_core
 )
 target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
 
+hdtrack_add_test_suite(test_calib
+  test_calib.cpp
+)
+target_link_libraries(test_calib PRIVATE hdtrack_calibration)
+
 hdtrack_add_test_suite(test_render
   test_render_silhouette.cpp
 )
