@@ -39,7 +39,13 @@
 //   l_elbow  = the forearm joint (LeftForeArm, LowerArm_L)
 //   l_wrist  = the hand joint (LeftHand, Hand_L)
 //   and the mirror images for the right side. Left and right are the person's own.
-// A user mapping file overrides the built-in tables (see LoadJointMapping).
+// hdtrack's own BVH export (bvh_export.h, convention "hdtrack") has joints named
+// after the landmarks and placed on them, head = head centre, already in the world
+// frame. A user mapping file overrides the built-in tables (see LoadJointMapping).
+//
+// CMU cgspeed files start with a reference T-pose line (root position, then whole
+// numbers of degrees), not part of the motion: it is recognised
+// (HasReferenceFirstFrame) and dropped.
 //
 // Units: MocapOptions::mm_per_unit when given (> 0), else detected: a rough stature
 // is measured in BVH units (median Head joint height above the lowest foot point,
