@@ -5,6 +5,7 @@ add_executable(hdtrack
   cmd_eval.cpp
   cmd_segment.cpp
   cmd_synth.cpp
+  background_options.cpp
   cmd_calibrate.cpp
 )
 target_link_libraries(hdtrack PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render

@@ -39,7 +39,13 @@
 //   l_elbow  = the forearm joint (LeftForeArm, LowerArm_L)
 //   l_wrist  = the hand joint (LeftHand, Hand_L)
 //   and the mirror images for the right side. Left and right are the person's own.
-// A user mapping file overrides the built-in tables (see LoadJointMapping).
+// hdtrack's own BVH export (bvh_export.h, convention "hdtrack") has joints named
+// after the landmarks and placed on them, head = head centre, already in the world
+// frame. A user mapping file overrides the built-in tables (see LoadJointMapping).
+//
+// CMU cgspeed files start with a reference T-pose line (root position, then whole
+// numbers of degrees), not part of the motion: it is recognised
+// (HasReferenceFirstFrame) and dropped.
 //
 // Units: MocapOptions::mm_per_unit when given (> 0), else detected: a rough stature
 // is measured in BVH units (median Head joint height above the lowest foot point,
@@ -133,11 +139,14 @@ struct JointMapping {
 
 // Detects the naming convention from the joint names ("hdtrack" for hdtrack's own
 // export, bvh_export.h, whose joints carry the canonical names); a namespace prefix such as
-// "mixamorig:" or "mixamorig1:" is ignored. Error naming the file, the closest
+// "mixamorig:" or "mixamorig1:" (or "mixamorig_") is ignored. Error naming the file, the closest
 // convention and the joints it lacks when none matches.
 JointMapping DetectJointMapping(const Bvh& bvh);
 // Reads a mapping file: one `canonical_name bvh_joint_name` per line, '#' starts a
 // comment, blank lines ignored; every canonical landmark must be mapped exactly once.
+// The BVH name is the rest of the line (it may contain spaces); an End Site is named
+// "<its joint>/End Site" (e.g. "LeftFoot/End Site" for a skeleton without toes).
+// The head is treated as a Head joint (moved to the head-sphere centre).
 // Errors name the file and line (unknown landmark, joint not in the BVH, duplicate,
 // missing landmarks).
 JointMapping LoadJointMapping(const std::string& mapping_file, const Bvh& bvh);
