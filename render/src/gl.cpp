@@ -20,7 +20,10 @@ Context::Context() {
 }
 
 Context::~Context() {
-  if (context_) OSMesaDestroyContext(context_);
+  if (!context_) return;
+  // Unbind first, so no later context created at the same address is taken for current.
+  if (OSMesaGetCurrentContext() == context_) OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+  OSMesaDestroyContext(context_);
 }
 
 void Context::MakeCurrent() {
