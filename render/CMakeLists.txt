@@ -7,6 +7,7 @@ add_library(hdtrack_render
   src/gl.cpp
   src/polygon_gl.cpp
   src/silhouette.cpp
+  src/scoring_workers.cpp
   src/shaded.cpp
   src/overlay.cpp
   src/view_camera.cpp

@@ -298,18 +298,33 @@ TEST_F(ScorerTest, EmptyForegroundCostsTheSilhouetteArea) {
   for (size_t i = 0; i < candidates.size(); ++i) EXPECT_EQ(costs[i], cv::countNonZero(renderer.Render(candidates[i])));
 }
 
-TEST_F(ScorerTest, SameCostsWhateverTheThreadsAndTiles) {
-  const std::vector<Pose> candidates = test::CandidateBatch(600, 21);
-  std::vector<double> a(candidates.size()), b(candidates.size());
-  SilhouetteScorer one(camera, shape, 160, 120, SilhouetteScorer::Options{.threads = 1, .tiles_x = 1, .tiles_y = 1});
-  SilhouetteScorer two(camera, shape, 160, 120, SilhouetteScorer::Options{.threads = 2, .tiles_x = 3, .tiles_y = 5});
-  one.SetForeground(foreground);
-  two.SetForeground(foreground);
+TEST_F(ScorerTest, SameCostsWhateverTheWorkersAndTiles) {
+  // 2300 candidates: more than one round trip through the worker processes' shared memory.
+  const std::vector<Pose> candidates = test::CandidateBatch(2300, 21);
+  std::vector<double> a(candidates.size()), b(candidates.size()), c(candidates.size());
+  using Options = SilhouetteScorer::Options;
+  SilhouetteScorer one(camera, shape, 160, 120, Options{.threads = 1, .processes = false, .tiles_x = 1, .tiles_y = 1});
+  SilhouetteScorer threads(camera, shape, 160, 120, Options{.threads = 2, .processes = false});
+  SilhouetteScorer processes(camera, shape, 160, 120, Options{.threads = 2, .tiles_x = 3, .tiles_y = 5});
+  EXPECT_FALSE(one.UsesProcesses());
+  EXPECT_TRUE(processes.UsesProcesses());
+  EXPECT_EQ(processes.Threads(), 2);
+  for (SilhouetteScorer* s : {&one, &threads, &processes}) s->SetForeground(foreground);
   one.Score(candidates, a);
-  two.Score(candidates, b);
-  two.Score(candidates, b);  // reused between calls
-  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]) << "candidate " << i;
-  EXPECT_EQ(two.Threads(), 2);
+  threads.Score(candidates, b);
+  processes.Score(candidates, c);
+  processes.Score(candidates, c);  // reused between calls
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i], b[i]) << "candidate " << i;
+    ASSERT_EQ(a[i], c[i]) << "candidate " << i;
+  }
+  // A new foreground reaches the worker processes.
+  processes.SetForeground(cv::Mat::zeros(camera.height, camera.width, CV_8UC1));
+  one.SetForeground(cv::Mat::zeros(camera.height, camera.width, CV_8UC1));
+  const std::span<const Pose> few(candidates.data(), 40);
+  one.Score(few, std::span(a.data(), 40));
+  processes.Score(few, std::span(c.data(), 40));
+  for (size_t i = 0; i < 40; ++i) EXPECT_EQ(a[i], c[i]);
 }
 
 TEST_F(ScorerTest, PiecesBehindTheCameraOrNotFiniteAreNotDrawn) {

@@ -9,9 +9,13 @@
 
 namespace hdtrack::render::gl {
 
-Context::Context() {
+void PrepareEnvironment() {
   static std::once_flag environment_once;
   std::call_once(environment_once, [] { setenv("LP_NUM_THREADS", "0", /*overwrite=*/0); });
+}
+
+Context::Context() {
+  PrepareEnvironment();
   const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                             OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
   context_ = OSMesaCreateContextAttribs(attributes, nullptr);

@@ -10,6 +10,9 @@
 
 namespace hdtrack::render::gl {
 
+// Sets LP_NUM_THREADS=0 unless the user set it (once per process, before any context).
+void PrepareEnvironment();
+
 // One context per thread that renders. Before the process's first context it sets
 // LP_NUM_THREADS=0 (unless the user set it): llvmpipe's own rasteriser threads cost
 // more than they give on small targets, and each scoring worker has its own context.

@@ -1,12 +1,7 @@
 #include "hdtrack/render/silhouette.h"
 
-#include <emmintrin.h>
-
 #include <algorithm>
 #include <atomic>
-#include <condition_variable>
-#include <exception>
-#include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 #include <vector>
@@ -15,23 +10,10 @@
 #include "hdtrack/core/error.h"
 #include "hdtrack/render/outline.h"
 #include "polygon_gl.h"
+#include "scoring_workers.h"
 
 namespace hdtrack::render {
 namespace {
-
-// Sum |a[i] - b[i]| over n bytes, 16 at a time with psadbw.
-long SadBytes(const uint8_t* a, const uint8_t* b, int n) {
-  __m128i sum = _mm_setzero_si128();
-  int i = 0;
-  for (; i + 16 <= n; i += 16) {
-    const __m128i va = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a + i));
-    const __m128i vb = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + i));
-    sum = _mm_add_epi64(sum, _mm_sad_epu8(va, vb));
-  }
-  long total = _mm_cvtsi128_si64(sum) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(sum, sum));
-  for (; i < n; ++i) total += std::abs(static_cast<int>(a[i]) - static_cast<int>(b[i]));
-  return total;
-}
 
 void CheckCameraSize(const Camera& camera) {
   if (camera.width <= 0 || camera.height <= 0) throw Error("silhouette: the camera has no image size");
@@ -121,151 +103,27 @@ cv::Mat RenderSilhouette(const Camera& camera, const BodyShape& shape, const Pos
 
 // ---- SilhouetteScorer ----
 
-// Each worker thread owns an OSMesa context, its renderer and its buffers; Score
-// hands out blocks of one framebuffer's worth of candidates through an atomic counter.
 struct SilhouetteScorer::Impl {
-  struct Worker {
-    std::thread thread;
-    std::vector<BodyGeometry> bodies;
-    std::vector<Outlines> outlines;
-    std::vector<const Outlines*> outline_ptrs;
-  };
-
   Impl(const Camera& camera, const BodyShape& shape, int width, int height, const Options& options)
-      : shape(shape), width(width), height(height), camera_width(camera.width), camera_height(camera.height),
-        options(options), projector(camera, width, height, options.tolerance_px) {
-    foreground = cv::Mat::zeros(height, width, CV_8UC1);
-    const int threads = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
-    workers.resize(threads);
-    for (int i = 0; i < threads; ++i) workers[i].thread = std::thread([this, i] { Run(i); });
-    std::unique_lock lock(mutex);
-    done_cv.wait(lock, [&] { return ready == threads; });
-    if (error) {
-      lock.unlock();
-      Stop();
-      std::rethrow_exception(error);
+      : setup{shape, OutlineProjector(camera, width, height, options.tolerance_px), width, height, options.tiles_x,
+              options.tiles_y},
+        camera_width(camera.width), camera_height(camera.height) {
+    const int count = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+    if (options.processes && ProcessWorkers::Available()) {
+      processes = std::make_unique<ProcessWorkers>(count, setup);
+      foreground = cv::Mat(height, width, CV_8UC1, processes->Foreground());  // shared with the children
+      foreground.setTo(0);
+    } else {
+      threads = std::make_unique<ThreadWorkers>(count, setup);
+      foreground = cv::Mat::zeros(height, width, CV_8UC1);
     }
   }
 
-  ~Impl() { Stop(); }
-
-  void Stop() {
-    {
-      std::lock_guard lock(mutex);
-      stopping = true;
-    }
-    start_cv.notify_all();
-    for (Worker& w : workers)
-      if (w.thread.joinable()) w.thread.join();
-  }
-
-  void Run(int index) {
-    Worker& w = workers[index];
-    std::unique_ptr<gl::Context> context;
-    std::unique_ptr<PolygonRendererGl> renderer;
-    try {
-      context = std::make_unique<gl::Context>();
-      renderer = std::make_unique<PolygonRendererGl>(width, height, options.tiles_x, options.tiles_y);
-      const int tiles = renderer->Tiles();
-      w.bodies.resize(tiles);
-      w.outlines.resize(tiles);
-      w.outline_ptrs.resize(tiles);
-      for (Outlines& o : w.outlines) {
-        o.points.reserve(4096);
-        o.starts.reserve(64);
-      }
-    } catch (...) {
-      std::lock_guard lock(mutex);
-      if (!error) error = std::current_exception();
-    }
-    long seen_generation = 0;
-    {
-      std::lock_guard lock(mutex);
-      ++ready;
-    }
-    done_cv.notify_all();
-    while (true) {
-      {
-        std::unique_lock lock(mutex);
-        start_cv.wait(lock, [&] { return stopping || generation != seen_generation; });
-        if (stopping) break;
-        seen_generation = generation;
-      }
-      try {
-        if (renderer) ScoreBlocks(w, *renderer);
-      } catch (...) {
-        std::lock_guard lock(mutex);
-        if (!error) error = std::current_exception();
-      }
-      {
-        std::lock_guard lock(mutex);
-        ++finished;
-      }
-      done_cv.notify_all();
-    }
-    renderer.reset();
-    context.reset();
-  }
-
-  void ScoreBlocks(Worker& w, PolygonRendererGl& renderer) {
-    const int tiles = renderer.Tiles();
-    const int total = static_cast<int>(batch.size());
-    const bool star = projector.Distorted();
-    for (int begin = next.fetch_add(tiles); begin < total; begin = next.fetch_add(tiles)) {
-      const int count = std::min(tiles, total - begin);
-      for (int k = 0; k < count; ++k) {
-        BuildBody(batch[begin + k], shape, w.bodies[k]);
-        w.outlines[k].Clear();
-        projector.Project(w.bodies[k], w.outlines[k]);
-        w.outline_ptrs[k] = &w.outlines[k];
-      }
-      renderer.Draw(std::span(w.outline_ptrs.data(), count), star);
-      for (int k = 0; k < count; ++k) {
-        long sad = 0;
-        for (int r = 0; r < height; ++r) sad += SadBytes(renderer.TileRow(k, r), foreground.ptr<uint8_t>(r), width);
-        costs[begin + k] = static_cast<double>(sad / 255);
-      }
-    }
-  }
-
-  void Score(std::span<const Pose> candidates, std::span<double> out) {
-    if (out.size() != candidates.size())
-      throw Error("SilhouetteScorer::Score: " + std::to_string(candidates.size()) + " candidates but " +
-                  std::to_string(out.size()) + " costs");
-    if (candidates.empty()) return;
-    batch = candidates;
-    costs = out;
-    next.store(0);
-    {
-      std::lock_guard lock(mutex);
-      finished = 0;
-      ++generation;
-    }
-    start_cv.notify_all();
-    std::unique_lock lock(mutex);
-    done_cv.wait(lock, [&] { return finished == static_cast<int>(workers.size()); });
-    if (error) {
-      std::exception_ptr e = error;
-      error = nullptr;
-      std::rethrow_exception(e);
-    }
-  }
-
-  BodyShape shape;
-  int width, height, camera_width, camera_height;
-  Options options;
-  OutlineProjector projector;  // read-only, shared by the workers
+  ScoringSetup setup;  // read-only once built; the workers refer to it
+  int camera_width, camera_height;
   cv::Mat foreground;
-  std::vector<Worker> workers;
-
-  std::mutex mutex;
-  std::condition_variable start_cv, done_cv;
-  long generation = 0;
-  int ready = 0, finished = 0;
-  bool stopping = false;
-  std::exception_ptr error;
-  std::span<const Pose> batch;
-  std::span<double> costs;
+  std::unique_ptr<ProcessWorkers> processes;
+  std::unique_ptr<ThreadWorkers> threads;
   std::atomic<int> next{0};
 };
 
@@ -284,21 +142,35 @@ SilhouetteScorer::~SilhouetteScorer() = default;
 
 void SilhouetteScorer::SetForeground(const cv::Mat& mask) {
   Impl& m = *impl_;
+  const uint8_t* buffer = m.foreground.data;
   if (mask.type() != CV_8UC1 || mask.cols != m.camera_width || mask.rows != m.camera_height)
     throw Error("SilhouetteScorer::SetForeground: expected a CV_8U mask of the camera's size " +
                 std::to_string(m.camera_width) + "x" + std::to_string(m.camera_height) + ", got " +
                 std::to_string(mask.cols) + "x" + std::to_string(mask.rows) + " with " +
                 std::to_string(mask.channels()) + " channel(s)");
-  DownsampleMask(mask, m.width, m.height, m.foreground);
+  DownsampleMask(mask, m.setup.width, m.setup.height, m.foreground);
+  if (m.foreground.data != buffer) throw Error("SilhouetteScorer: the foreground buffer moved");  // (cannot happen)
 }
 
 void SilhouetteScorer::Score(std::span<const Pose> candidates, std::span<double> costs) {
-  impl_->Score(candidates, costs);
+  if (costs.size() != candidates.size())
+    throw Error("SilhouetteScorer::Score: " + std::to_string(candidates.size()) + " candidates but " +
+                std::to_string(costs.size()) + " costs");
+  if (candidates.empty()) return;
+  Impl& m = *impl_;
+  if (m.processes) {
+    m.processes->Score(candidates, costs);
+    return;
+  }
+  m.next.store(0);
+  m.threads->Run(ScoringBatch{candidates.data()->data(), static_cast<int>(candidates.size()), costs.data(),
+                              m.foreground.data, &m.next});
 }
 
 const cv::Mat& SilhouetteScorer::ScoringForeground() const { return impl_->foreground; }
-int SilhouetteScorer::Width() const { return impl_->width; }
-int SilhouetteScorer::Height() const { return impl_->height; }
-int SilhouetteScorer::Threads() const { return static_cast<int>(impl_->workers.size()); }
+int SilhouetteScorer::Width() const { return impl_->setup.width; }
+int SilhouetteScorer::Height() const { return impl_->setup.height; }
+int SilhouetteScorer::Threads() const { return impl_->processes ? impl_->processes->Count() : impl_->threads->Count(); }
+bool SilhouetteScorer::UsesProcesses() const { return impl_->processes != nullptr; }
 
 }  // namespace hdtrack::render

@@ -28,6 +28,7 @@ void ScoreBatches(benchmark::State& state, int width, int height, bool distorted
   render::SilhouetteScorer::Options options;
   if (state.range(0) > 0) options.threads = static_cast<int>(state.range(0));
   if (state.range(1) > 0) options.tiles_x = options.tiles_y = static_cast<int>(state.range(1));
+  options.processes = state.range(2) == 0;
   render::SilhouetteScorer scorer(camera, shape, width, height, options);
   scorer.SetForeground(foreground);
   const std::vector<Pose> candidates = test::CandidateBatch(kBatch, 7);
@@ -39,10 +40,13 @@ void ScoreBatches(benchmark::State& state, int width, int height, bool distorted
   }
   const double cpu_seconds = ProcessCpuSeconds() - cpu_start;
   state.SetItemsProcessed(state.iterations() * kBatch);
-  state.counters["threads"] = scorer.Threads();
+  state.counters["workers"] = scorer.Threads();
+  state.counters["processes"] = scorer.UsesProcesses();
   // Candidates per CPU-second over all threads: what one core does when not shared
   // (the wall-clock rate above is what counts; this one helps on a busy machine).
-  state.counters["per_cpu_s"] = static_cast<double>(state.iterations() * kBatch) / cpu_seconds;
+  // Worker processes' CPU time is not the benchmark process's, so only for threads.
+  if (!scorer.UsesProcesses())
+    state.counters["per_cpu_s"] = static_cast<double>(state.iterations() * kBatch) / cpu_seconds;
 }
 
 void BM_SilhouetteScore_80x60(benchmark::State& state) { ScoreBatches(state, 80, 60); }
@@ -51,12 +55,20 @@ void BM_SilhouetteScore_320x240(benchmark::State& state) { ScoreBatches(state, 3
 // Lens distortion: every outline vertex through Camera::Distort, generator images subdivided.
 void BM_SilhouetteScore_160x120_Distorted(benchmark::State& state) { ScoreBatches(state, 160, 120, true); }
 
-// Args: {threads (0 = default 2), tiles per side (0 = default)}.
-BENCHMARK(BM_SilhouetteScore_80x60)->Args({0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SilhouetteScore_160x120)->Args({0, 0})->Args({1, 0})->Args({1, 1})->Args({1, 2})->Args({1, 8})
-    ->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SilhouetteScore_320x240)->Args({0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SilhouetteScore_160x120_Distorted)->Args({0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+// Args: {workers (0 = default 2), tiles per side (0 = default 4), 1 = worker threads instead of processes}.
+// /0/0/0 is the default configuration, the one the tracker uses.
+BENCHMARK(BM_SilhouetteScore_80x60)->Args({0, 0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SilhouetteScore_160x120)
+    ->Args({0, 0, 0})
+    ->Args({0, 0, 1})
+    ->Args({1, 0, 1})
+    ->Args({1, 1, 1})
+    ->Args({1, 2, 1})
+    ->Args({1, 8, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_SilhouetteScore_320x240)->Args({0, 0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SilhouetteScore_160x120_Distorted)->Args({0, 0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace hdtrack

@@ -65,8 +65,13 @@ long MaskSad(const cv::Mat& a, const cv::Mat& b);
 class SilhouetteScorer : public PoseScorer {
  public:
   struct Options {
-    int threads = 2;             // worker threads, one OSMesa context each (0 = hardware threads)
-    double tolerance_px = 0.1;   // outline chord tolerance at scoring resolution
+    int threads = 2;               // workers, one OSMesa context each (0 = one per hardware thread)
+    // Workers as forked child processes (llvmpipe rasterises one context at a time per
+    // process, so threads barely add up; processes do). Falls back to threads when
+    // LP_NUM_THREADS is set non-zero. Construct the scorer on a long-lived thread while
+    // no other thread renders with OSMesa; call Score from one thread at a time.
+    bool processes = true;
+    double tolerance_px = 0.1;     // outline chord tolerance at scoring resolution
     int tiles_x = 4, tiles_y = 4;  // bodies per framebuffer (one glReadPixels each)
   };
 
@@ -88,7 +93,8 @@ class SilhouetteScorer : public PoseScorer {
   const cv::Mat& ScoringForeground() const;  // CV_8U 0/255, width x height
   int Width() const;
   int Height() const;
-  int Threads() const;
+  int Threads() const;        // workers (threads or processes)
+  bool UsesProcesses() const;
 
  private:
   struct Impl;

@@ -1,0 +1,344 @@
+#include "scoring_workers.h"
+
+#include <emmintrin.h>
+#include <semaphore.h>
+#include <sys/mman.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <new>
+#include <string>
+
+#include "gl.h"
+#include "hdtrack/core/error.h"
+#include "polygon_gl.h"
+
+namespace hdtrack::render {
+
+static_assert(sizeof(Pose) == 3 * kNumJoints * sizeof(double), "poses are copied as plain doubles");
+constexpr int kPoseDoubles = 3 * kNumJoints;
+
+long SadBytes(const uint8_t* a, const uint8_t* b, int n) {
+  __m128i sum = _mm_setzero_si128();
+  int i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m128i va = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a + i));
+    const __m128i vb = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + i));
+    sum = _mm_add_epi64(sum, _mm_sad_epu8(va, vb));
+  }
+  long total = _mm_cvtsi128_si64(sum) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(sum, sum));
+  for (; i < n; ++i) total += std::abs(static_cast<int>(a[i]) - static_cast<int>(b[i]));
+  return total;
+}
+
+// ---- ScoringWorker ----
+
+struct ScoringWorker::State {
+  explicit State(const ScoringSetup& setup)
+      : renderer(setup.width, setup.height, setup.tiles_x, setup.tiles_y),
+        bodies(renderer.Tiles()), outlines(renderer.Tiles()), outline_ptrs(renderer.Tiles()) {
+    for (Outlines& o : outlines) {
+      o.points.reserve(4096);
+      o.starts.reserve(64);
+    }
+  }
+  gl::Context context;  // first: made current before, and outliving, the renderer
+  PolygonRendererGl renderer;
+  std::vector<BodyGeometry> bodies;
+  std::vector<Outlines> outlines;
+  std::vector<const Outlines*> outline_ptrs;
+};
+
+ScoringWorker::ScoringWorker(const ScoringSetup& setup) : state_(std::make_unique<State>(setup)) {}
+
+ScoringWorker::~ScoringWorker() {
+  if (state_) state_->context.MakeCurrent();
+}
+
+void ScoringWorker::ScoreBlocks(const ScoringSetup& setup, const ScoringBatch& batch) {
+  State& s = *state_;
+  s.context.MakeCurrent();
+  const int tiles = s.renderer.Tiles();
+  const bool star = setup.projector.Distorted();
+  Pose pose;
+  for (int begin = batch.next->fetch_add(tiles); begin < batch.count; begin = batch.next->fetch_add(tiles)) {
+    const int count = std::min(tiles, batch.count - begin);
+    for (int k = 0; k < count; ++k) {
+      pose = Eigen::Map<const Pose>(batch.poses + static_cast<size_t>(begin + k) * kPoseDoubles);
+      BuildBody(pose, setup.shape, s.bodies[k]);
+      s.outlines[k].Clear();
+      setup.projector.Project(s.bodies[k], s.outlines[k]);
+      s.outline_ptrs[k] = &s.outlines[k];
+    }
+    s.renderer.Draw(std::span(s.outline_ptrs.data(), count), star);
+    for (int k = 0; k < count; ++k) {
+      long sad = 0;
+      for (int r = 0; r < setup.height; ++r)
+        sad += SadBytes(s.renderer.TileRow(k, r), batch.foreground + static_cast<size_t>(r) * setup.width, setup.width);
+      batch.costs[begin + k] = static_cast<double>(sad / 255);
+    }
+  }
+}
+
+// ---- ThreadWorkers ----
+
+ThreadWorkers::ThreadWorkers(int count, const ScoringSetup& setup) : setup_(setup) {
+  for (int i = 0; i < count; ++i) threads_.emplace_back([this, i] { Loop(i); });
+  std::unique_lock lock(mutex_);
+  done_cv_.wait(lock, [&] { return ready_ == count; });
+  if (error_) {
+    const std::exception_ptr e = error_;
+    lock.unlock();
+    Stop();
+    std::rethrow_exception(e);
+  }
+}
+
+ThreadWorkers::~ThreadWorkers() { Stop(); }
+
+void ThreadWorkers::Stop() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  start_cv_.notify_all();
+  for (std::thread& t : threads_)
+    if (t.joinable()) t.join();
+}
+
+void ThreadWorkers::Loop(int index) {
+  std::unique_ptr<ScoringWorker> worker;
+  try {
+    worker = std::make_unique<ScoringWorker>(setup_);
+  } catch (...) {
+    std::lock_guard lock(mutex_);
+    if (!error_) error_ = std::current_exception();
+  }
+  long seen = 0;
+  {
+    std::lock_guard lock(mutex_);
+    ++ready_;
+  }
+  done_cv_.notify_all();
+  while (true) {
+    {
+      std::unique_lock lock(mutex_);
+      start_cv_.wait(lock, [&] { return stopping_ || generation_ != seen; });
+      if (stopping_) break;
+      seen = generation_;
+    }
+    try {
+      if (worker) worker->ScoreBlocks(setup_, batch_);
+    } catch (...) {
+      std::lock_guard lock(mutex_);
+      if (!error_) error_ = std::current_exception();
+    }
+    {
+      std::lock_guard lock(mutex_);
+      ++finished_;
+    }
+    done_cv_.notify_all();
+  }
+}
+
+void ThreadWorkers::Run(const ScoringBatch& batch) {
+  {
+    std::lock_guard lock(mutex_);
+    batch_ = batch;
+    finished_ = 0;
+    ++generation_;
+  }
+  start_cv_.notify_all();
+  std::unique_lock lock(mutex_);
+  done_cv_.wait(lock, [&] { return finished_ == Count(); });
+  if (error_) {
+    const std::exception_ptr e = error_;
+    error_ = nullptr;
+    std::rethrow_exception(e);
+  }
+}
+
+// ---- ProcessWorkers ----
+
+namespace {
+
+constexpr int kMaxProcesses = 64;
+constexpr int kCandidatesPerRoundTrip = 2048;
+
+size_t RoundUp(size_t n) { return (n + 63) / 64 * 64; }
+
+timespec SecondsFromNow(int seconds) {
+  timespec t{};
+  clock_gettime(CLOCK_REALTIME, &t);
+  t.tv_sec += seconds;
+  return t;
+}
+
+}  // namespace
+
+struct ProcessWorkers::Shared {
+  std::atomic<int> next{0};
+  int count = 0;
+  std::atomic<int> stop{0};
+  std::atomic<int> failed{0};
+  char error[512] = {};
+  pid_t parent = 0;
+  sem_t done;
+  sem_t start[kMaxProcesses];
+
+  void Fail(const char* what) {
+    if (failed.exchange(1) == 0) std::strncpy(error, what, sizeof error - 1);
+  }
+};
+
+bool ProcessWorkers::Available() {
+  gl::PrepareEnvironment();
+  const char* threads = std::getenv("LP_NUM_THREADS");
+  return threads == nullptr || std::string(threads) == "0";
+}
+
+ProcessWorkers::ProcessWorkers(int count, const ScoringSetup& setup) : setup_(setup), capacity_(kCandidatesPerRoundTrip) {
+  if (count < 1 || count > kMaxProcesses) throw Error("SilhouetteScorer: 1 to 64 worker processes");
+  const size_t control = RoundUp(sizeof(Shared));
+  const size_t foreground = RoundUp(static_cast<size_t>(setup.width) * setup.height);
+  const size_t poses = RoundUp(sizeof(double) * kPoseDoubles * capacity_);
+  const size_t costs = RoundUp(sizeof(double) * capacity_);
+  mapping_bytes_ = control + foreground + poses + costs;
+  void* memory = mmap(nullptr, mapping_bytes_, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (memory == MAP_FAILED) throw Error(std::string("SilhouetteScorer: cannot map shared memory: ") + std::strerror(errno));
+  auto* base = static_cast<uint8_t*>(memory);
+  shared_ = new (base) Shared;
+  foreground_ = base + control;
+  poses_ = reinterpret_cast<double*>(base + control + foreground);
+  costs_ = reinterpret_cast<double*>(base + control + foreground + poses);
+  shared_->parent = getpid();
+  sem_init(&shared_->done, /*pshared=*/1, 0);
+  for (int i = 0; i < count; ++i) sem_init(&shared_->start[i], 1, 0);
+  for (int i = 0; i < count; ++i) {
+    const pid_t pid = fork();
+    if (pid == 0) ChildMain(i);
+    if (pid < 0) {
+      const std::string reason = std::strerror(errno);
+      Shutdown();
+      throw Error("SilhouetteScorer: cannot start a worker process: " + reason);
+    }
+    children_.push_back(pid);
+  }
+  try {
+    WaitForWorkers("set-up");
+  } catch (...) {
+    Shutdown();
+    throw;
+  }
+  if (shared_->failed.load()) {
+    const std::string what = shared_->error;
+    Shutdown();
+    throw Error("SilhouetteScorer worker: " + what);
+  }
+}
+
+ProcessWorkers::~ProcessWorkers() { Shutdown(); }
+
+uint8_t* ProcessWorkers::Foreground() { return foreground_; }
+
+void ProcessWorkers::ChildMain(int index) {
+  // Only this worker's context and the shared mapping from here on; never return or
+  // unwind into the parent's frames, never flush its stdio buffers: leave with _exit.
+  std::signal(SIGINT, SIG_IGN);
+  std::unique_ptr<ScoringWorker> worker;
+  try {
+    worker = std::make_unique<ScoringWorker>(setup_);
+  } catch (const std::exception& e) {
+    shared_->Fail(e.what());
+  } catch (...) {
+    shared_->Fail("unknown error in set-up");
+  }
+  sem_post(&shared_->done);
+  while (true) {
+    const timespec deadline = SecondsFromNow(1);
+    if (sem_timedwait(&shared_->start[index], &deadline) != 0) {
+      if (errno != EINTR && errno != ETIMEDOUT) _exit(2);
+      if (getppid() != shared_->parent) _exit(0);  // the parent is gone
+      continue;
+    }
+    if (shared_->stop.load()) _exit(0);
+    if (worker) {
+      try {
+        worker->ScoreBlocks(setup_, ScoringBatch{poses_, shared_->count, costs_, foreground_, &shared_->next});
+      } catch (const std::exception& e) {
+        shared_->Fail(e.what());
+      } catch (...) {
+        shared_->Fail("unknown error");
+      }
+    }
+    sem_post(&shared_->done);
+  }
+}
+
+// One post on `done` per child; a child that dies instead is an error, not a hang.
+void ProcessWorkers::WaitForWorkers(const char* what) {
+  for (size_t received = 0; received < children_.size();) {
+    const timespec deadline = SecondsFromNow(2);
+    if (sem_timedwait(&shared_->done, &deadline) == 0) {
+      ++received;
+      continue;
+    }
+    if (errno == EINTR) continue;
+    for (pid_t& pid : children_) {
+      int status = 0;
+      if (pid > 0 && waitpid(pid, &status, WNOHANG) == pid) {
+        pid = -1;
+        throw Error(std::string("SilhouetteScorer: a worker process ended unexpectedly during ") + what);
+      }
+    }
+  }
+}
+
+void ProcessWorkers::Score(std::span<const Pose> candidates, std::span<double> costs) {
+  for (pid_t pid : children_)
+    if (pid <= 0) throw Error("SilhouetteScorer: a worker process has ended; the scorer cannot score any more");
+  for (size_t offset = 0; offset < candidates.size(); offset += capacity_) {
+    const int count = static_cast<int>(std::min<size_t>(capacity_, candidates.size() - offset));
+    std::memcpy(poses_, candidates[offset].data(), sizeof(double) * kPoseDoubles * count);
+    shared_->count = count;
+    shared_->next.store(0);
+    for (size_t i = 0; i < children_.size(); ++i) sem_post(&shared_->start[i]);  // (a release barrier)
+    WaitForWorkers("scoring");
+    if (shared_->failed.load()) {
+      const std::string what = shared_->error;
+      shared_->failed.store(0);
+      throw Error("SilhouetteScorer worker: " + what);
+    }
+    std::memcpy(costs.data() + offset, costs_, sizeof(double) * count);
+  }
+}
+
+void ProcessWorkers::Shutdown() {
+  if (!shared_) return;
+  shared_->stop.store(1);
+  for (size_t i = 0; i < children_.size(); ++i) sem_post(&shared_->start[i]);
+  for (pid_t pid : children_) {
+    if (pid <= 0) continue;
+    int status = 0;
+    bool reaped = false;
+    for (int tries = 0; tries < 200 && !reaped; ++tries) {  // up to 2 s to finish
+      reaped = waitpid(pid, &status, WNOHANG) != 0;
+      if (!reaped) usleep(10000);
+    }
+    if (!reaped) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+    }
+  }
+  children_.clear();
+  munmap(shared_, mapping_bytes_);
+  shared_ = nullptr;
+}
+
+}  // namespace hdtrack::render

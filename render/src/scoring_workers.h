@@ -1,0 +1,117 @@
+#pragma once
+// The workers behind SilhouetteScorer. Each worker owns an OSMesa context and a
+// tiled polygon renderer and takes blocks of one framebuffer's worth of candidates
+// from a shared atomic counter until the batch is done.
+//
+// Why worker processes: llvmpipe serialises rasterisation per screen (one lock per
+// pipe screen, and OSMesa has one screen per process), so two rendering threads in
+// one process reach only ~1.2x one thread, while two processes reach ~2x (measured,
+// docs/BENCHMARKS.md). ProcessWorkers fork() one child per worker when the scorer is
+// built; inputs and costs travel through one shared anonymous mapping, start/done
+// through process-shared semaphores. A child touches nothing but its own context and
+// that mapping, ignores SIGINT (the parent decides when to stop), dies with its
+// parent (PR_SET_PDEATHSIG) and leaves with _exit. ThreadWorkers is the in-process
+// fall-back (and the reference the tests compare against).
+#include <sys/types.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <span>
+#include <thread>
+#include <vector>
+
+#include "hdtrack/core/skeleton.h"
+#include "hdtrack/render/body_model.h"
+#include "hdtrack/render/outline.h"
+
+namespace hdtrack::render {
+
+class PolygonRendererGl;
+
+// Sum |a[i] - b[i]| over n bytes (psadbw, 16 at a time).
+long SadBytes(const uint8_t* a, const uint8_t* b, int n);
+
+// What every worker needs, fixed when the scorer is built.
+struct ScoringSetup {
+  BodyShape shape;
+  OutlineProjector projector;
+  int width = 0, height = 0;     // scoring resolution
+  int tiles_x = 4, tiles_y = 4;  // bodies per framebuffer
+};
+
+// One batch: candidates as 3 x 18 column-major doubles each, costs out.
+struct ScoringBatch {
+  const double* poses = nullptr;
+  int count = 0;
+  double* costs = nullptr;
+  const uint8_t* foreground = nullptr;  // width x height, 0 / 255, rows contiguous
+  std::atomic<int>* next = nullptr;     // next candidate index to hand out
+};
+
+// One worker's renderer and buffers; lives on the thread (or in the process) that uses it.
+class ScoringWorker {
+ public:
+  explicit ScoringWorker(const ScoringSetup& setup);
+  ~ScoringWorker();
+  void ScoreBlocks(const ScoringSetup& setup, const ScoringBatch& batch);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+class ThreadWorkers {
+ public:
+  ThreadWorkers(int count, const ScoringSetup& setup);
+  ~ThreadWorkers();
+  void Run(const ScoringBatch& batch);  // returns when every candidate is scored; rethrows a worker's error
+  int Count() const { return static_cast<int>(threads_.size()); }
+
+ private:
+  void Loop(int index);
+  void Stop();
+  const ScoringSetup& setup_;
+  std::vector<std::thread> threads_;
+  std::mutex mutex_;
+  std::condition_variable start_cv_, done_cv_;
+  long generation_ = 0;
+  int ready_ = 0, finished_ = 0;
+  bool stopping_ = false;
+  std::exception_ptr error_;
+  ScoringBatch batch_;
+};
+
+class ProcessWorkers {
+ public:
+  // Forks `count` children; throws hdtrack::Error when that or their set-up fails.
+  ProcessWorkers(int count, const ScoringSetup& setup);
+  ~ProcessWorkers();
+  // The shared foreground buffer (width x height bytes) the children read.
+  uint8_t* Foreground();
+  void Score(std::span<const Pose> candidates, std::span<double> costs);
+  int Count() const { return static_cast<int>(children_.size()); }
+
+  // Whether worker processes can be used here: llvmpipe without rasteriser threads
+  // (LP_NUM_THREADS unset or 0) so that forked children hold no half-owned threads.
+  static bool Available();
+
+ private:
+  struct Shared;
+  [[noreturn]] void ChildMain(int index);
+  void WaitForWorkers(const char* what);
+  void Shutdown();
+  const ScoringSetup& setup_;
+  Shared* shared_ = nullptr;
+  size_t mapping_bytes_ = 0;
+  int capacity_ = 0;  // candidates per round trip
+  double* poses_ = nullptr;
+  double* costs_ = nullptr;
+  uint8_t* foreground_ = nullptr;
+  std::vector<pid_t> children_;
+};
+
+}  // namespace hdtrack::render
