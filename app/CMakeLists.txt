@@ -3,6 +3,9 @@ add_executable(hdtrack
   main.cpp
   progress.cpp
   cmd_eval.cpp
+  cmd_train.cpp
+  cmd_model_eval.cpp
+  mocap_input.cpp
 )
 target_link_libraries(hdtrack PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
 
   std::vector<app::Command> commands = {
       // One line per subcommand, e.g. app::RegisterTrain(app),
+      app::RegisterTrain(app),
+      app::RegisterModelEval(app),
       app::RegisterEval(app),
   };
 

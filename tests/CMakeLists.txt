@@ -27,12 +27,14 @@ target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_jso
 
 hdtrack_add_test_suite(test_app
   test_cmd_eval.cpp
+  test_cmd_train.cpp
 )
 target_link_libraries(test_app PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
 
 add_executable(hdtrack_bench
   bench/bench_main.cpp
   bench/bench_mocap.cpp
+  bench/bench_model.cpp
 )
 target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   benchmark::benchmark Threads::Threads)

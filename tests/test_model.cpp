@@ -199,8 +199,9 @@ TEST(GaussianMixture, ManyComponentsKeepLikelihoodRising) {
     for (int d : report.drop_iterations) dropped |= (d + 1 == static_cast<int>(i));
     if (dropped) since_last_drop.clear();
     since_last_drop.push_back(report.objective[i]);
-    if (since_last_drop.size() >= 2)
+    if (since_last_drop.size() >= 2) {
       EXPECT_GE(since_last_drop.back(), since_last_drop[since_last_drop.size() - 2] - 1e-9) << "iteration " << i;
+    }
   }
   EXPECT_NEAR(fitted.Weights().sum(), 1.0, 1e-12);
 }
@@ -486,6 +487,7 @@ class ModelFile : public ::testing::Test {
     ModelOptions options = SmallOptions();
     options.seed = 42;
     model_ = new HierarchicalModel(HierarchicalModel::Train(SyntheticWalks(5, 80, 6), options));
+    model_->SetImportSettings({{"fps", "30"}, {"units", "cm (10 mm)"}});
   }
   static void TearDownTestSuite() { delete model_; }
   static HierarchicalModel* model_;
@@ -506,6 +508,7 @@ TEST_F(ModelFile, RoundTripIsBitwiseIdentical) {
   EXPECT_EQ(loaded.Provenance().sources.size(), 5u);
   EXPECT_EQ(loaded.Provenance().sources[2].file, "synthetic-walk-2");
   EXPECT_EQ(loaded.Provenance().options.seed, 42u);
+  EXPECT_EQ(loaded.Provenance().import_settings, model_->Provenance().import_settings);
   const std::vector<TrainingClip> probe = SyntheticWalks(1, 20, 7);
   for (int i = 0; i < model_->NodeCount(); ++i) {
     const ModelNode& a = model_->Node(i);

@@ -226,19 +226,22 @@ GaussianMixture GaussianMixture::Fit(const Eigen::MatrixXd& x, const MixtureFitO
   std::mt19937_64 rng(options.seed);
   Eigen::MatrixXd centres = KMeansPlusPlusSeeds(x, k_count, rng);
   const std::vector<int> label = LloydAssign(x, centres, options.kmeans_iterations);
-  Eigen::MatrixXd resp = Eigen::MatrixXd::Zero(k_count, n);  // responsibilities r_ki
-  for (Eigen::Index i = 0; i < n; ++i) resp(label[i], i) = 1.0;
+  // Responsibilities r_ik, n x K: one contiguous column per component, as the
+  // E-step writes and the M-step reads them.
+  Eigen::MatrixXd resp = Eigen::MatrixXd::Zero(n, k_count);
+  for (Eigen::Index i = 0; i < n; ++i) resp(i, label[i]) = 1.0;
 
   Eigen::VectorXd weights;
   Eigen::MatrixXd means;
   std::vector<Eigen::MatrixXd> covariances;
-  Eigen::MatrixXd log_joint;  // log w_k + log N(x_i | k), K x n
+  Eigen::MatrixXd log_joint;  // log w_k + log N(x_i | k), n x K
+  Eigen::MatrixXd whitened(d, n), centred(d, n), weighted(d, n);  // reused buffers
 
   // M-step from `resp`: drops starved components, re-estimates the rest.
   auto maximise = [&](int iteration) {
-    const Eigen::VectorXd support_all = resp.rowwise().sum();
+    const Eigen::VectorXd support_all = resp.colwise().sum().transpose();
     std::vector<int> keep;
-    for (int k = 0; k < resp.rows(); ++k)
+    for (int k = 0; k < resp.cols(); ++k)
       if (support_all[k] >= min_support) keep.push_back(k);
       else if (iteration >= 0) rep.drop_iterations.push_back(iteration);
     if (keep.empty()) {  // cannot happen with min_support <= n, but never leave an empty mixture
@@ -253,12 +256,13 @@ GaussianMixture GaussianMixture::Fit(const Eigen::MatrixXd& x, const MixtureFitO
     double total_support = 0;
     for (int k : keep) total_support += support_all[k];
     for (int j = 0; j < kept; ++j) {
-      const auto r = resp.row(keep[j]);
+      const auto r = resp.col(keep[j]).transpose();
       const double support = support_all[keep[j]];
       weights[j] = support / total_support;
       means.col(j) = (x * r.transpose()) / support;
-      const Eigen::MatrixXd centred = x.colwise() - means.col(j);
-      const Eigen::MatrixXd scatter = (centred.array().rowwise() * r.array()).matrix() * centred.transpose();
+      centred = x.colwise() - means.col(j);
+      weighted = centred.array().rowwise() * r.array();
+      const Eigen::MatrixXd scatter = weighted * centred.transpose();
       covariances[j] = FlooredCovariance(scatter, support, floor_diag, a);
     }
   };
@@ -269,22 +273,22 @@ GaussianMixture GaussianMixture::Fit(const Eigen::MatrixXd& x, const MixtureFitO
   for (int iteration = 0;; ++iteration) {
     // E-step: log w_k + log N(x_i | k) with Z = L⁻¹(X − μ_k) for all samples at once.
     const int kk = mixture.Components();
-    log_joint.resize(kk, n);
+    log_joint.resize(n, kk);
     double log_prior = 0;
     for (int k = 0; k < kk; ++k) {
-      Eigen::MatrixXd z = x.colwise() - mixture.means_.col(k);
-      mixture.cholesky_[k].triangularView<Eigen::Lower>().solveInPlace(z);
-      log_joint.row(k) = (mixture.log_weights_[k] + mixture.log_normalisers_[k]) -
-                         0.5 * z.colwise().squaredNorm().array();
+      whitened = x.colwise() - mixture.means_.col(k);
+      mixture.cholesky_[k].triangularView<Eigen::Lower>().solveInPlace(whitened);
+      log_joint.col(k) = (mixture.log_weights_[k] + mixture.log_normalisers_[k]) -
+                         0.5 * whitened.colwise().squaredNorm().transpose().array();
       log_prior += LogCovariancePrior(mixture.cholesky_[k], floor_diag, a);
     }
-    double log_likelihood = 0;
-    resp.resize(kk, n);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double log_p = LogSumExp(log_joint.col(i));
-      log_likelihood += log_p;
-      resp.col(i) = (log_joint.col(i).array() - log_p).exp();
-    }
+    // r_ik = exp(log_joint_ik − log p(x_i)), log p(x_i) by log-sum-exp over k;
+    // whole-column array operations, one (vectorised) exp per entry.
+    const Eigen::VectorXd top = log_joint.rowwise().maxCoeff();
+    resp = (log_joint.colwise() - top).array().exp();
+    const Eigen::VectorXd sums = resp.rowwise().sum();
+    resp.array().colwise() /= sums.array();
+    const double log_likelihood = top.sum() + sums.array().log().sum();
     const double objective = log_likelihood + log_prior;
     rep.log_likelihood.push_back(log_likelihood);
     rep.objective.push_back(objective);

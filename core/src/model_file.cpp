@@ -342,10 +342,12 @@ class ModelReader {
     ModelProvenance provenance;
     const json training = header.value("training", json::object());
     provenance.options = ReadOptions(training);
-    for (const json& source : training.value("sources", json::array()))
+    const json sources = training.value("sources", json::array());
+    const json import_settings = training.value("import", json::object());
+    for (const json& source : sources)
       provenance.sources.push_back({Field<std::string>(source, "file", "training source"),
                                     Field<long>(source, "frames", "training source")});
-    for (const auto& [key, value] : training.value("import", json::object()).items())
+    for (const auto& [key, value] : import_settings.items())
       provenance.import_settings[key] = value.is_string() ? value.get<std::string>() : value.dump();
 
     try {

@@ -53,7 +53,7 @@ struct ModelOptions {
   double em_tolerance = 1e-4;    // nats per sample
   double covariance_floor = 1e-3;  // share of each eigen-dimension's variance (mixture.h)
   int hmm_iterations = 20;
-  double hmm_tolerance = 1e-6;  // nats per frame
+  double hmm_tolerance = 1e-5;  // nats per frame
   std::uint64_t seed = 1;
   int dims = 3;               // 3, or 2 for a model of a parallel projection
   ModelView view = ModelView::ThreeD;  // Side or Front when dims == 2
@@ -154,6 +154,10 @@ class HierarchicalModel {
   int CoordsPerJoint() const { return view_ == ModelView::ThreeD ? 3 : 2; }
   ModelView View() const { return view_; }
   const ModelProvenance& Provenance() const { return provenance_; }
+  // Records how the training poses were imported (saved with the model).
+  void SetImportSettings(std::map<std::string, std::string> settings) {
+    provenance_.import_settings = std::move(settings);
+  }
 
   // The mean training pose in model coordinates (the root eigenspace's mean).
   Pose MeanPose() const;

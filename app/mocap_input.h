@@ -1,0 +1,32 @@
+#pragma once
+// Motion-capture input shared by the commands that read BVH files (train,
+// model-eval): the --mocap/--fps/--mocap-scale/--mapping options, and loading
+// every file into normalised training clips with progress.
+#include <CLI/CLI.hpp>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "hdtrack/core/hierarchical_model.h"
+
+namespace hdtrack::app {
+
+struct MocapInputArgs {
+  std::vector<std::string> paths;  // files or folders
+  double fps = 30;                 // resample to this rate; 0 keeps each file's rate
+  double mocap_scale = 0;          // millimetres per BVH unit; 0 detects it from the stature
+  std::string mapping;             // joint-name mapping file; empty detects the convention
+};
+
+void AddMocapOptions(CLI::App* cli, MocapInputArgs& args);
+
+struct LoadedMocap {
+  std::vector<TrainingClip> clips;  // body-centred, heading-normalised poses, one clip per file
+  std::map<std::string, std::string> settings;  // fps, scale, mapping, conventions and units seen
+};
+
+// Every BVH under the given paths (FindMocapFiles), loaded, resampled and
+// normalised. A missing, unreadable or malformed file is an hdtrack::Error naming it.
+LoadedMocap LoadMocapClips(const MocapInputArgs& args);
+
+}  // namespace hdtrack::app
