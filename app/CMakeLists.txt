@@ -6,6 +6,7 @@ add_executable(hdtrack
   cmd_train.cpp
   cmd_model_eval.cpp
   mocap_input.cpp
+  cmd_segment.cpp
 )
 target_link_libraries(hdtrack PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

@@ -17,5 +17,6 @@ struct Command {
 Command RegisterEval(CLI::App& app);
 Command RegisterTrain(CLI::App& app);
 Command RegisterModelEval(CLI::App& app);
+Command RegisterSegment(CLI::App& app);
 
 }  // namespace hdtrack::app

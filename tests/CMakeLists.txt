@@ -19,11 +19,17 @@ hdtrack_add_test_suite(test_core
   test_video.cpp
   test_model.cpp
   test_mocap.cpp
+  test_bvh_export.cpp
   test_track_csv.cpp
   test_metrics.cpp
   test_gait.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
+
+hdtrack_add_test_suite(test_render
+  test_render_silhouette.cpp
+)
+target_link_libraries(test_render PRIVATE hdtrack_render)
 
 hdtrack_add_test_suite(test_app
   test_cmd_eval.cpp
@@ -33,8 +39,10 @@ target_link_libraries(test_app PRIVATE hdtrack_core nlohmann_json::nlohmann_json
 
 add_executable(hdtrack_bench
   bench/bench_main.cpp
+  bench/bench_render.cpp
   bench/bench_mocap.cpp
   bench/bench_model.cpp
+  bench/bench_seg.cpp
 )
 target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   benchmark::benchmark Threads::Threads)
@@ -43,5 +51,6 @@ target_compile_definitions(hdtrack_bench PRIVATE HDTRACK_SHARED_DATA="${HDTRACK_
 
 hdtrack_add_test_suite(test_seg
   test_seg.cpp
+  test_seg_command.cpp
 )
 target_link_libraries(test_seg PRIVATE hdtrack_segmentation)
