@@ -38,6 +38,7 @@ target_link_libraries(test_render PRIVATE hdtrack_render)
 
 hdtrack_add_test_suite(test_app
   test_cmd_eval.cpp
+  test_cmd_train.cpp
 )
 target_link_libraries(test_app PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
 
@@ -45,6 +46,7 @@ add_executable(hdtrack_bench
   bench/bench_main.cpp
   bench/bench_render.cpp
   bench/bench_mocap.cpp
+  bench/bench_model.cpp
   bench/bench_seg.cpp
 )
 target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
