@@ -7,6 +7,7 @@ add_executable(hdtrack
   cmd_model_eval.cpp
   mocap_input.cpp
   cmd_segment.cpp
+  cmd_synth.cpp
   background_options.cpp
   cmd_calibrate.cpp
 )

@@ -18,6 +18,7 @@ Command RegisterEval(CLI::App& app);
 Command RegisterTrain(CLI::App& app);
 Command RegisterModelEval(CLI::App& app);
 Command RegisterSegment(CLI::App& app);
+Command RegisterSynth(CLI::App& app);
 Command RegisterCalibrate(CLI::App& app);
 
 }  // namespace hdtrack::app

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
       app::RegisterModelEval(app),
       app::RegisterEval(app),
       app::RegisterSegment(app),
+      app::RegisterSynth(app),
       app::RegisterCalibrate(app),
   };
 

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -72,10 +73,10 @@ TEST(BodyModel, ConesSitOnTheLandmarksWithRadiiFromStature) {
   EXPECT_DOUBLE_EQ(thigh.r1, shape.ratios.knee * 1600);
   const Cone& chest = body.cones[static_cast<int>(BodyPiece::Chest)];
   EXPECT_EQ(chest.p1, Eigen::Vector3d(pose.col(J(Joint::Neck))));
-  const Eigen::Vector3d neck = pose.col(J(Joint::Neck)), head = pose.col(J(Joint::Head));
-  EXPECT_NEAR((body.head.centre - neck).norm(), shape.ratios.head_centre_above_neck * 1600, 1e-9);
-  EXPECT_NEAR((body.head.centre - neck).normalized().dot((head - neck).normalized()), 1, 1e-12);
+  EXPECT_EQ(body.head.centre, Eigen::Vector3d(pose.col(J(Joint::Head))));
   EXPECT_DOUBLE_EQ(body.head.radius, shape.ratios.head_radius * 1600);
+  const Cone& neck = body.cones[static_cast<int>(BodyPiece::Neck)];
+  EXPECT_EQ(neck.p1, body.head.centre);
   // The hand continues the forearm.
   const Cone& hand = body.cones[static_cast<int>(BodyPiece::RHand)];
   const Eigen::Vector3d forearm = pose.col(J(Joint::RWrist)) - pose.col(J(Joint::RElbow));
@@ -309,6 +310,22 @@ TEST_F(ScorerTest, SameCostsWhateverTheThreadsAndTiles) {
   two.Score(candidates, b);  // reused between calls
   for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]) << "candidate " << i;
   EXPECT_EQ(two.Threads(), 2);
+}
+
+TEST_F(ScorerTest, PiecesBehindTheCameraOrNotFiniteAreNotDrawn) {
+  SilhouetteScorer scorer(camera, shape, 160, 120, 1);
+  scorer.SetForeground(cv::Mat::zeros(camera.height, camera.width, CV_8UC1));
+  Pose behind = truth, broken = truth;
+  behind.row(1).array() -= 20000;  // 15 m behind the camera
+  broken.col(J(Joint::LKnee)).setConstant(std::numeric_limits<double>::quiet_NaN());
+  const std::vector<Pose> candidates = {truth, behind, broken};
+  std::vector<double> costs(3);
+  scorer.Score(candidates, costs);
+  EXPECT_GT(costs[0], 500);
+  EXPECT_EQ(costs[1], 0);
+  // Only the thigh and shank touching the knee are missing.
+  EXPECT_LT(costs[2], costs[0]);
+  EXPECT_GT(costs[2], 0.6 * costs[0]);
 }
 
 TEST_F(ScorerTest, RejectsMasksOfTheWrongSizeOrType) {
