@@ -1,0 +1,47 @@
+#pragma once
+// The 2D landmark observation of paper section 4: a candidate's weight is the
+// sum, over the given landmarks, of the Euclidean distances (pixels) between the
+// candidate's projected joints and the landmarks,
+//   w = sum_j || P(x_j) - l_j ||,
+// with P the calibrated perspective camera or a parallel side / front view.
+// Landmarks marked missing (NaN) are left out of the sum.
+#include <array>
+#include <optional>
+
+#include "hdtrack/core/pose_scorer.h"
+#include "hdtrack/core/projection.h"
+
+namespace hdtrack {
+
+class LandmarkScorer : public PoseScorer {
+ public:
+  explicit LandmarkScorer(ImageProjection projection) : projection_(std::move(projection)) {}
+
+  // The current frame's landmarks (pixels; NaN columns are missing).
+  void SetLandmarks(const Landmarks2d& landmarks);
+  void Score(std::span<const Pose> candidates, std::span<double> costs) override;
+
+  int LandmarkCount() const { return count_; }
+  // Vertical extent of the given landmarks in pixels (0 with fewer than two).
+  double FigureHeightPx() const { return figure_height_px_; }
+  const ImageProjection& Projection() const { return projection_; }
+
+ private:
+  ImageProjection projection_;
+  Landmarks2d landmarks_ = Landmarks2d::Zero();
+  std::array<int, kNumJoints> present_{};  // joints with a landmark, first count_ entries
+  int count_ = 0;
+  double figure_height_px_ = 0;
+};
+
+// The origin cue (world mm) from a frame's landmarks, the landmark counterpart of
+// the blob's origin (paper section 5): the pelvis landmark (else the mean of the
+// hips) taken to the world.
+//  - parallel view: exact in the two visible axes, the depth axis is 0;
+//  - perspective: the lowest landmark (a foot) back-projected onto the ground
+//    z = 0 gives the horizontal position; the height is 0.53 stature above it.
+// Empty when the landmarks lack what is needed.
+std::optional<Eigen::Vector3d> OriginFromLandmarks(const Landmarks2d& landmarks, const ImageProjection& projection,
+                                                   double stature_mm);
+
+}  // namespace hdtrack
