@@ -17,11 +17,24 @@ hdtrack_add_test_suite(test_core
   test_skeleton.cpp
   test_camera.cpp
   test_video.cpp
+  test_model.cpp
+  test_mocap.cpp
+  test_bvh_export.cpp
   test_track_csv.cpp
   test_metrics.cpp
   test_gait.cpp
 )
-target_link_libraries(test_core PRIVATE hdtrack_core)
+target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
+
+hdtrack_add_test_suite(test_calib
+  test_calib.cpp
+)
+target_link_libraries(test_calib PRIVATE hdtrack_calibration)
+
+hdtrack_add_test_suite(test_render
+  test_render_silhouette.cpp
+)
+target_link_libraries(test_render PRIVATE hdtrack_render)
 
 hdtrack_add_test_suite(test_app
   test_cmd_eval.cpp
@@ -30,8 +43,17 @@ target_link_libraries(test_app PRIVATE hdtrack_core nlohmann_json::nlohmann_json
 
 add_executable(hdtrack_bench
   bench/bench_main.cpp
+  bench/bench_render.cpp
+  bench/bench_mocap.cpp
+  bench/bench_seg.cpp
 )
 target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   benchmark::benchmark Threads::Threads)
 target_include_directories(hdtrack_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(hdtrack_bench PRIVATE HDTRACK_SHARED_DATA="${HDTRACK_SHARED_DATA}")
+
+hdtrack_add_test_suite(test_seg
+  test_seg.cpp
+  test_seg_command.cpp
+)
+target_link_libraries(test_seg PRIVATE hdtrack_segmentation)
