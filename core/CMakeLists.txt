@@ -16,6 +16,8 @@ add_library(hdtrack_core
   src/track_csv.cpp
   src/projection.cpp
   src/metrics.cpp
+  src/landmark_scorer.cpp
+  src/tracker.cpp
   src/gait.cpp
 )
 target_include_directories(hdtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -22,6 +22,7 @@ hdtrack_add_test_suite(test_core
   test_bvh_export.cpp
   test_track_csv.cpp
   test_metrics.cpp
+  test_tracker.cpp
   test_gait.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)

@@ -55,14 +55,36 @@ std::optional<Eigen::Vector3d> OriginFromLandmarks(const Landmarks2d& landmarks,
     return projection.View() == ParallelView::Side ? Eigen::Vector3d(horizontal, 0, up)
                                                    : Eigen::Vector3d(0, horizontal, up);
   }
-  // Perspective: the lowest landmark stands on the ground.
-  int lowest = -1;
-  for (int j = 0; j < kNumJoints; ++j)
-    if (present(j) && (lowest < 0 || landmarks(1, j) > landmarks(1, lowest))) lowest = j;
+  // Perspective: the stance foot stands on the ground. Take the ankle lowest in
+  // the image as the stance ankle and back-project it onto the plane at ankle
+  // height (0.039 stature); else the lowest landmark onto the ground.
   const Camera& camera = *projection.PerspectiveCamera();
-  const auto feet = camera.BackProjectToPlane(Eigen::Vector2d(centre_px.x(), landmarks(1, lowest)), 0.0);
+  constexpr double kAnkleHeightRatio = 0.039;
+  const int l_ankle = J(Joint::LAnkle), r_ankle = J(Joint::RAnkle);
+  std::optional<Eigen::Vector3d> feet;
+  if (present(l_ankle) || present(r_ankle)) {
+    const int stance = !present(r_ankle) || (present(l_ankle) && landmarks(1, l_ankle) > landmarks(1, r_ankle))
+                           ? l_ankle : r_ankle;
+    feet = camera.BackProjectToPlane(landmarks.col(stance), kAnkleHeightRatio * stature_mm);
+  }
+  if (!feet) {
+    int lowest = -1;
+    for (int j = 0; j < kNumJoints; ++j)
+      if (present(j) && (lowest < 0 || landmarks(1, j) > landmarks(1, lowest))) lowest = j;
+    feet = camera.BackProjectToPlane(Eigen::Vector2d(centre_px.x(), landmarks(1, lowest)), 0.0);
+  }
   if (!feet) return std::nullopt;
   return Eigen::Vector3d(feet->x(), feet->y(), 0.53 * stature_mm);
+}
+
+FrameObservation LandmarkObservation(const LandmarkScorer& scorer, const Landmarks2d& landmarks, double stature_mm) {
+  FrameObservation observation;
+  observation.person = scorer.LandmarkCount() >= 3 && scorer.FigureHeightPx() > 0;
+  if (!observation.person) return observation;
+  observation.origin_mm = OriginFromLandmarks(landmarks, scorer.Projection(), stature_mm);
+  observation.origin_has_depth = !scorer.Projection().IsParallel();
+  observation.cost_scale = scorer.LandmarkCount() * 0.5 * scorer.FigureHeightPx();
+  return observation;
 }
 
 }  // namespace hdtrack

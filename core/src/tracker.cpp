@@ -12,15 +12,39 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr std::array<int, 4> kFeetJoints = {J(Joint::LAnkle), J(Joint::LToe), J(Joint::RAnkle), J(Joint::RToe)};
-// Height of the head landmark (head-sphere centre) above the ground as a share of
-// stature for an upright person: the head joint at kHeadJointStatureRatio plus
-// the centre's offset along the head (mocap.h).
-constexpr double kHeadCentreHeightRatio = kHeadJointStatureRatio + kHeadCentreFraction;
 
 double LowestFootZ(const Pose& pose) {
   double lowest = pose(2, kFeetJoints[0]);
   for (int j : kFeetJoints) lowest = std::min(lowest, pose(2, j));
   return lowest;
+}
+
+double Median(std::vector<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+double MedianDistance(const PoseSequence& poses, Joint a, Joint b) {
+  std::vector<double> d;
+  for (const Pose& p : poses) d.push_back((p.col(J(a)) - p.col(J(b))).norm());
+  return Median(d);
+}
+
+// Standing height to the top of the head from the skeleton chain, as mocap.h
+// defines stature: lowest ankle height + shank + thigh + pelvis above the hips +
+// pelvis-thorax + thorax-neck + neck to head centre, plus the head radius.
+double ChainStatureMm(const PoseSequence& poses) {
+  std::vector<double> ankle_heights, pelvis_above_hips;
+  for (const Pose& p : poses) {
+    ankle_heights.push_back(std::min(p(2, J(Joint::LAnkle)), p(2, J(Joint::RAnkle))) - LowestFootZ(p));
+    pelvis_above_hips.push_back(p(2, J(Joint::Pelvis)) - 0.5 * (p(2, J(Joint::LHip)) + p(2, J(Joint::RHip))));
+  }
+  const double legs = 0.5 * (MedianDistance(poses, Joint::LAnkle, Joint::LKnee) + MedianDistance(poses, Joint::LKnee, Joint::LHip) +
+                             MedianDistance(poses, Joint::RAnkle, Joint::RKnee) + MedianDistance(poses, Joint::RKnee, Joint::RHip));
+  const double chain = Median(ankle_heights) + legs + Median(pelvis_above_hips) +
+                       MedianDistance(poses, Joint::Pelvis, Joint::Thorax) + MedianDistance(poses, Joint::Thorax, Joint::Neck) +
+                       MedianDistance(poses, Joint::Neck, Joint::Head);
+  return chain / (1.0 - kHeadRadiusFraction);
 }
 
 double WrapAngle(double angle) { return std::remainder(angle, 2 * kPi); }
@@ -44,16 +68,15 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
   dims_ = model.Root().Dims();
   recovery_ = n_ >= 2 * k_ ? k_ : std::min(k_, n_ / 4);
 
-  // Model stature from the component means (each close to a real pose, unlike
-  // the overall mean whose feet float): head-centre height above the lowest foot.
-  Pose pose, normalised;
-  double weighted_height = 0;
+  // Model stature, as mocap.h measures a clip's (posture independent, from the
+  // skeleton chain), over the component means: each is close to a real pose.
+  PoseSequence means(k_);
+  Pose pose;
   for (int c = 0; c < k_; ++c) {
     model.PoseFromRoot(mixture.Mean(c), pose);
-    ModelPoseToNormalised(pose, normalised);
-    weighted_height += mixture.Weight(c) * (normalised(2, J(Joint::Head)) - LowestFootZ(normalised));
+    ModelPoseToNormalised(pose, means[c]);
   }
-  model_stature_mm_ = weighted_height / kHeadCentreHeightRatio;
+  model_stature_mm_ = ChainStatureMm(means);
   if (!(model_stature_mm_ > 500)) throw Error("tracker: the model's poses give an implausible stature");
 
   coords_.resize(dims_, n_);
@@ -120,10 +143,8 @@ void Tracker::UpdateStature(const FrameObservation& observation) {
   estimated_stature_mm_ = sorted[sorted.size() / 2];
 }
 
-void Tracker::UpdateMotionHeading(const FrameObservation& observation) {
-  if (!observation.origin_mm) return;
-  motion_heading_exact_ = observation.origin_has_depth;
-  cue_history_.push_back(observation.origin_mm->head<2>());
+void Tracker::UpdateMotionHeading(const Eigen::Vector2d& position) {
+  cue_history_.push_back(position);
   while (static_cast<int>(cue_history_.size()) > options_.heading_window) cue_history_.pop_front();
   const Eigen::Vector2d travel = cue_history_.back() - cue_history_.front();
   if (travel.norm() < options_.heading_motion_min_mm) return;
@@ -423,7 +444,7 @@ TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scor
   out.stature_mm = StatureMm();
   scale_ = out.stature_mm / model_stature_mm_;
   if (observation.origin_mm) cue_ = *observation.origin_mm;
-  UpdateMotionHeading(observation);
+  motion_heading_exact_ = observation.origin_has_depth;
 
   if (!started_) {
     StartParticles();
@@ -475,6 +496,7 @@ TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scor
     lost_run_ = 0;
   }
   out.info = info_;
+  UpdateMotionHeading(out.pelvis.head<2>());
   return out;
 }
 

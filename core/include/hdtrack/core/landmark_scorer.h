@@ -8,6 +8,7 @@
 #include <array>
 #include <optional>
 
+#include "hdtrack/core/observation.h"
 #include "hdtrack/core/pose_scorer.h"
 #include "hdtrack/core/projection.h"
 
@@ -38,10 +39,19 @@ class LandmarkScorer : public PoseScorer {
 // the blob's origin (paper section 5): the pelvis landmark (else the mean of the
 // hips) taken to the world.
 //  - parallel view: exact in the two visible axes, the depth axis is 0;
-//  - perspective: the lowest landmark (a foot) back-projected onto the ground
-//    z = 0 gives the horizontal position; the height is 0.53 stature above it.
+//  - perspective: the ankle lowest in the image (the stance foot) back-projected
+//    onto the plane at ankle height (0.039 stature) gives the horizontal
+//    position (else the lowest landmark onto the ground); the height is 0.53
+//    stature above it. It is off by up to half a stride: the particles' offsets
+//    from the cue absorb that.
 // Empty when the landmarks lack what is needed.
 std::optional<Eigen::Vector3d> OriginFromLandmarks(const Landmarks2d& landmarks, const ImageProjection& projection,
                                                    double stature_mm);
+
+// The tracker's view of a landmark frame (after SetLandmarks): a person when at
+// least three landmarks are given; the origin cue from OriginFromLandmarks
+// (without depth in a parallel view); cost scale = landmarks x half the figure
+// height, so confidence = 1 - 2 x mean landmark error / figure height.
+FrameObservation LandmarkObservation(const LandmarkScorer& scorer, const Landmarks2d& landmarks, double stature_mm);
 
 }  // namespace hdtrack

@@ -27,12 +27,13 @@
 //     from each Gaussian (when n < 2k, from the min(k, n/4) Gaussians most
 //     likely next).
 //  2. Weights w_i from the PoseScorer; fitness f_i = exp(-w_i / C), normalised.
-//     How C is chosen (FitnessScale):
-//       Spread (default): per frame from the spread of the weights,
-//         C = c_spread * (median(w) - min(w)), so the fitness contrast is the
-//         same whatever the image size or the weight's units;
-//       TargetEss: per frame the C whose effective sample size
-//         1 / sum f_i^2 is c_target_ess * n (bisection);
+//     How C is chosen (FitnessScale), per frame from the spread of the weights
+//     so that the fitness contrast is the same whatever the image size or the
+//     weight's units:
+//       TargetEss (default): the C whose effective sample size 1 / sum f_i^2
+//         is c_target_ess * n (bisection on log C; 5 % of the samples carry
+//         the estimate: measured best on landmark tracking, 0.05-0.2 similar);
+//       Spread: C = c_spread * (median(w) - min(w));
 //       Fixed: C = c_fixed, the paper's constant.
 //     Fitness is computed as exp(-(w_i - w_min) / C): the same after
 //     normalisation, and never underflows to all zeros.
@@ -52,9 +53,9 @@
 //     lost frames in a row restart the particles. A frame the observation marks
 //     as without a person is `no_person` and the next one with a person starts afresh.
 //
-// Heading (beyond the paper): the direction in which the origin cue moves over
-// the first frames (least-squares line over a window, once it has moved more
-// than heading_motion_min_mm) centres the headings of starting and recovery
+// Heading (beyond the paper): the direction in which the person moves (the
+// estimated pelvis, placed around the origin cue; least-squares line over the
+// last heading_window frames, once it has moved more than heading_motion_min_mm) centres the headings of starting and recovery
 // samples, and re-seeds the particles' headings once when it disagrees with the
 // estimate by more than 60 degrees; the particles refine it frame by frame,
 // each frame pulled heading_motion_pull of the way toward the motion heading
@@ -71,6 +72,7 @@
 #include <vector>
 
 #include "hdtrack/core/hierarchical_model.h"
+#include "hdtrack/core/observation.h"
 #include "hdtrack/core/pose_scorer.h"
 #include "hdtrack/core/track_csv.h"
 
@@ -87,18 +89,18 @@ struct TrackerOptions {
   int part_samples = 40;               // samples per part node in the refinement
   PartSampling part_sampling = PartSampling::Cluster;  // paper: from the clusters
   double part_local_scale = 0.3;       // AroundEstimate: estimate + scale * L_c z
-  int refine_passes = 1;               // passes over the parts (paper: 1); later passes sample around
+  int refine_passes = 2;               // passes over the parts (paper: 1); later passes sample around
                                        // the estimate, the spread halving with each pass
-  FitnessScale fitness_scale = FitnessScale::Spread;
+  FitnessScale fitness_scale = FitnessScale::TargetEss;
   double c_spread = 0.25;              // Spread: C = c_spread * (median w - min w)
-  double c_target_ess = 0.1;           // TargetEss: ESS = c_target_ess * n
+  double c_target_ess = 0.05;          // TargetEss: ESS = c_target_ess * n
   double c_fixed = 1000;               // Fixed: C
   double diffusion = 0.35;             // resampled: r += diffusion * L_j z
   bool hmm_drift = true;               // move by mu_j - mu_k on a transition k -> j
   int start_iterations = 3;            // extra resample-and-weigh rounds on a starting frame
   // Position and heading (beyond the paper).
   double start_offset_sigma_mm = 120;  // spread of starting offsets from the cue, x and y
-  double offset_sigma_mm = 25;         // per-frame diffusion of the offset, x and y
+  double offset_sigma_mm = 10;         // per-frame diffusion of the offset, x and y
   double height_sigma_mm = 8;          // per-frame diffusion of the vertical offset
   double heading_sigma_rad = 0.03;     // per-frame diffusion of the heading
   double start_heading_sigma_rad = 0.2;  // around the motion heading when it is known
@@ -118,17 +120,6 @@ struct TrackerOptions {
   // Lost / restart.
   double lost_confidence = 0.2;
   int lost_frames_to_restart = 3;
-};
-
-// What the tracker is told about a frame besides what the PoseScorer sees.
-struct FrameObservation {
-  bool person = true;                        // false: nobody in view (no_person row)
-  std::optional<Eigen::Vector3d> origin_mm;  // origin cue, world mm
-  // false when the cue's depth is unknown (a parallel view): its motion then
-  // tells only which way along the image the person walks, not the heading.
-  bool origin_has_depth = true;
-  std::optional<double> stature_mm;          // a per-frame stature measurement, mm
-  double cost_scale = 1;                     // weight of a candidate explaining nothing
 };
 
 struct TrackerStepInfo {  // diagnostics
@@ -166,7 +157,7 @@ class Tracker {
   void ModelPoseToNormalised(const Pose& model_pose, Pose& normalised) const;
   void ModelPoseToWorld(const Pose& model_pose, const Eigen::Vector3d& offset, double heading, Pose& world);
   void UpdateStature(const FrameObservation& observation);
-  void UpdateMotionHeading(const FrameObservation& observation);
+  void UpdateMotionHeading(const Eigen::Vector2d& position);
   bool HeadingIsEstimated() const;
   double StartHeading(int index);
   void StartParticles();
@@ -196,7 +187,7 @@ class Tracker {
 
   // Observation state.
   Eigen::Vector3d cue_ = Eigen::Vector3d::Zero();
-  std::deque<Eigen::Vector2d> cue_history_;
+  std::deque<Eigen::Vector2d> cue_history_;  // estimated pelvis positions (x, y)
   std::optional<double> motion_heading_;
   bool motion_heading_exact_ = true;  // false: only its sense along the view is known
   bool heading_checked_ = false;
