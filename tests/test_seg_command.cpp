@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -17,14 +18,20 @@ namespace {
 // ---- hdtrack segment ----
 
 // A short clip: empty frames first, then the figure walking; MJPG AVI keeps it small and exact enough.
+// The truth masks go to DIR/truth/.
 std::string WriteClip(const test::TempDir& dir, int frames, int empty_frames) {
   std::mt19937 rng(2);
   const cv::Size size(160, 120);
   const cv::Mat background = test::TexturedBackground(size, 4);
   VideoWriter writer(dir / "clip.avi", 25, size);
+  std::filesystem::create_directories(dir / "truth");
   for (int i = 0; i < frames; ++i) {
     const bool figure = i >= empty_frames;
-    writer.Write(test::MakeScene(background, rng, 2.0, figure, figure, {30 + 8 * i, 112}, 90).frame);
+    const test::Scene scene = test::MakeScene(background, rng, 2.0, figure, figure, {30 + 8 * i, 112}, 90);
+    writer.Write(scene.frame);
+    char name[32];
+    std::snprintf(name, sizeof name, "/%06d.png", i);
+    cv::imwrite(dir / "truth" + name, scene.truth);
   }
   writer.Close();
   return writer.FinalPath();
@@ -55,6 +62,32 @@ TEST(SegCommand, WritesOneMaskPerFrameAndTheForegroundTable) {
   EXPECT_EQ(line.rfind("frame,fraction,person,", 0), 0u) << line;
   while (std::getline(table, line)) ++rows;
   EXPECT_EQ(rows, 12);
+}
+
+TEST(SegCommand, ScoresAgainstTruthMasksBesideMog2) {
+  test::TempDir dir;
+  const std::string clip = WriteClip(dir, 14, 5);
+  const std::string log = dir / "log.txt";
+  ASSERT_EQ(test::RunHdtrack("-q segment --video '" + clip + "' --bg-frames 5 --out '" + (dir / "m") +
+                                 "' --truth-masks '" + (dir / "truth") + "'",
+                             log),
+            0);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::istringstream lines(text);
+  std::string line;
+  double horprasert_f = -1;
+  bool mog2 = false;
+  while (std::getline(lines, line)) {
+    char method[64];
+    double precision, recall, f;
+    if (std::sscanf(line.c_str(), "horprasert (cleaned) %lf %lf %lf", &precision, &recall, &f) == 3) horprasert_f = f;
+    if (std::sscanf(line.c_str(), "%63s (cleaned) %lf %lf %lf", method, &precision, &recall, &f) == 4 &&
+        std::string(method) == "mog2")
+      mog2 = true;
+  }
+  EXPECT_GT(horprasert_f, 0.85) << text;  // a 90 px figure in a 160x120 MJPG clip: edges dominate
+  EXPECT_TRUE(mog2) << text;
 }
 
 TEST(SegCommand, MissingVideoIsAnErrorNamingIt) {

@@ -14,7 +14,8 @@ namespace hdtrack::seg {
 
 struct CleanupOptions {
   int open_radius = 1;   // opening (erode then dilate) with a (2r+1)^2 ellipse: removes speckle
-  int close_radius = 2;  // closing afterwards: fills pinholes and thin cracks in the person
+  int close_radius = 1;  // closing afterwards: fills pinholes and thin cracks (larger radii
+                         // also fill the gaps between arms and torso of a small figure)
   // Components smaller than this (pixels) are removed from the cleaned mask; 0 keeps all.
   int min_component_area = 20;
 };
