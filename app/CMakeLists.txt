@@ -4,6 +4,7 @@ add_executable(hdtrack
   progress.cpp
   cmd_eval.cpp
   cmd_segment.cpp
+  cmd_synth.cpp
   background_options.cpp
   cmd_calibrate.cpp
 )
