@@ -3,6 +3,9 @@ add_executable(hdtrack
   main.cpp
   progress.cpp
   cmd_eval.cpp
+  cmd_train.cpp
+  cmd_model_eval.cpp
+  mocap_input.cpp
   cmd_segment.cpp
   cmd_synth.cpp
   background_options.cpp

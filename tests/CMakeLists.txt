@@ -22,6 +22,7 @@ hdtrack_add_test_suite(test_core
   test_bvh_export.cpp
   test_track_csv.cpp
   test_metrics.cpp
+  test_tracker.cpp
   test_gait.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
@@ -39,6 +40,7 @@ target_link_libraries(test_render PRIVATE hdtrack_render)
 
 hdtrack_add_test_suite(test_app
   test_cmd_eval.cpp
+  test_cmd_train.cpp
   test_cmd_synth.cpp
 )
 target_link_libraries(test_app PRIVATE hdtrack_core hdtrack_render nlohmann_json::nlohmann_json)
@@ -47,6 +49,7 @@ add_executable(hdtrack_bench
   bench/bench_main.cpp
   bench/bench_render.cpp
   bench/bench_mocap.cpp
+  bench/bench_model.cpp
   bench/bench_seg.cpp
 )
 target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
