@@ -35,8 +35,11 @@ target_link_libraries(test_calib PRIVATE hdtrack_calibration)
 hdtrack_add_test_suite(test_render
   test_render_silhouette.cpp
   test_render_shaded.cpp
+  test_render_workers.cpp
 )
 target_link_libraries(test_render PRIVATE hdtrack_render)
+# test_render_workers.cpp drives the scorer's private worker processes directly.
+target_include_directories(test_render PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
 
 hdtrack_add_test_suite(test_app
   test_cmd_eval.cpp

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -298,33 +299,70 @@ TEST_F(ScorerTest, EmptyForegroundCostsTheSilhouetteArea) {
   for (size_t i = 0; i < candidates.size(); ++i) EXPECT_EQ(costs[i], cv::countNonZero(renderer.Render(candidates[i])));
 }
 
-TEST_F(ScorerTest, SameCostsWhateverTheWorkersAndTiles) {
+// Exact equality: the forked worker processes, the worker threads and one in-process
+// thread give the same costs for the same candidates, whatever the worker count and tiles.
+void ExpectSameCostsWhateverTheWorkers(const Camera& camera, const BodyShape& shape, const cv::Mat& foreground) {
   // 2300 candidates: more than one round trip through the worker processes' shared memory.
   const std::vector<Pose> candidates = test::CandidateBatch(2300, 21);
-  std::vector<double> a(candidates.size()), b(candidates.size()), c(candidates.size());
   using Options = SilhouetteScorer::Options;
   SilhouetteScorer one(camera, shape, 160, 120, Options{.threads = 1, .processes = false, .tiles_x = 1, .tiles_y = 1});
-  SilhouetteScorer threads(camera, shape, 160, 120, Options{.threads = 2, .processes = false});
-  SilhouetteScorer processes(camera, shape, 160, 120, Options{.threads = 2, .tiles_x = 3, .tiles_y = 5});
+  one.SetForeground(foreground);
+  std::vector<double> reference(candidates.size()), costs(candidates.size());
+  one.Score(candidates, reference);
   EXPECT_FALSE(one.UsesProcesses());
-  EXPECT_TRUE(processes.UsesProcesses());
-  EXPECT_EQ(processes.Threads(), 2);
-  for (SilhouetteScorer* s : {&one, &threads, &processes}) s->SetForeground(foreground);
-  one.Score(candidates, a);
-  threads.Score(candidates, b);
-  processes.Score(candidates, c);
-  processes.Score(candidates, c);  // reused between calls
-  for (size_t i = 0; i < a.size(); ++i) {
-    ASSERT_EQ(a[i], b[i]) << "candidate " << i;
-    ASSERT_EQ(a[i], c[i]) << "candidate " << i;
+  const Options configurations[] = {
+      {.threads = 2, .processes = false},
+      {.threads = 1},
+      {.threads = 2, .tiles_x = 3, .tiles_y = 5},
+      {.threads = 3},
+  };
+  for (const Options& options : configurations) {
+    SilhouetteScorer scorer(camera, shape, 160, 120, options);
+    EXPECT_EQ(scorer.UsesProcesses(), options.processes);
+    EXPECT_EQ(scorer.Threads(), options.threads);
+    scorer.SetForeground(foreground);
+    for (int call = 0; call < 2; ++call) {  // reused between calls
+      std::fill(costs.begin(), costs.end(), -1.0);
+      scorer.Score(candidates, costs);
+      for (size_t i = 0; i < costs.size(); ++i)
+        ASSERT_EQ(costs[i], reference[i]) << "candidate " << i << ", " << options.threads << " workers, processes "
+                                          << options.processes << ", call " << call;
+    }
+    for (const size_t small : {1, 9, 41}) {  // the tracker's part-sized batches, split in smaller blocks
+      std::fill(costs.begin(), costs.end(), -1.0);
+      scorer.Score(std::span(candidates.data(), small), std::span(costs.data(), small));
+      for (size_t i = 0; i < small; ++i) ASSERT_EQ(costs[i], reference[i]) << "batch of " << small << ", candidate " << i;
+      EXPECT_EQ(costs[small], -1.0);
+    }
   }
-  // A new foreground reaches the worker processes.
-  processes.SetForeground(cv::Mat::zeros(camera.height, camera.width, CV_8UC1));
-  one.SetForeground(cv::Mat::zeros(camera.height, camera.width, CV_8UC1));
-  const std::span<const Pose> few(candidates.data(), 40);
-  one.Score(few, std::span(a.data(), 40));
-  processes.Score(few, std::span(c.data(), 40));
-  for (size_t i = 0; i < 40; ++i) EXPECT_EQ(a[i], c[i]);
+}
+
+TEST_F(ScorerTest, SameCostsWhateverTheWorkersAndTiles) {
+  ExpectSameCostsWhateverTheWorkers(camera, shape, foreground);
+}
+
+TEST_F(ScorerTest, SameCostsWhateverTheWorkersWithLensDistortion) {
+  const Camera distorted = DistortedSideCamera();
+  ExpectSameCostsWhateverTheWorkers(distorted, shape, RenderSilhouette(distorted, shape, truth));
+}
+
+TEST_F(ScorerTest, ANewForegroundReachesTheWorkerProcesses) {
+  const std::vector<Pose> candidates = test::CandidateBatch(40, 5);
+  using Options = SilhouetteScorer::Options;
+  SilhouetteScorer one(camera, shape, 160, 120, Options{.threads = 1, .processes = false});
+  SilhouetteScorer processes(camera, shape, 160, 120, Options{.threads = 2});
+  ASSERT_TRUE(processes.UsesProcesses());
+  std::vector<double> a(candidates.size()), b(candidates.size());
+  for (const cv::Mat& mask : {foreground, cv::Mat(cv::Mat::zeros(camera.height, camera.width, CV_8UC1))}) {
+    one.SetForeground(mask);
+    processes.SetForeground(mask);
+    one.Score(candidates, a);
+    processes.Score(candidates, b);
+    EXPECT_EQ(a, b);
+  }
+  EXPECT_EQ(cv::countNonZero(processes.ScoringForeground()), 0);
+  EXPECT_GT(processes.WorkerCpuSeconds(), 0);
+  EXPECT_GT(one.WorkerCpuSeconds(), 0);
 }
 
 TEST_F(ScorerTest, PiecesBehindTheCameraOrNotFiniteAreNotDrawn) {

@@ -1,8 +1,10 @@
 #include "gl.h"
 
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
+#include <string>
 #include <vector>
 
 #include "hdtrack/core/error.h"
@@ -14,8 +16,29 @@ void PrepareEnvironment() {
   std::call_once(environment_once, [] { setenv("LP_NUM_THREADS", "0", /*overwrite=*/0); });
 }
 
+namespace {
+
+bool EnvironmentTurnsRasteriserThreadsOff() {
+  const char* threads = std::getenv("LP_NUM_THREADS");
+  return threads == nullptr || std::string(threads) == "0";
+}
+
+// llvmpipe reads LP_NUM_THREADS once, when the process's first context creates its
+// screen: -1 = no context yet, else whether the threads were off then.
+std::atomic<int> g_threads_off_at_first_context{-1};
+
+}  // namespace
+
+bool RasteriserThreadsOff() {
+  PrepareEnvironment();
+  const int recorded = g_threads_off_at_first_context.load();
+  return recorded >= 0 ? recorded == 1 : EnvironmentTurnsRasteriserThreadsOff();
+}
+
 Context::Context() {
   PrepareEnvironment();
+  int no_context_yet = -1;
+  g_threads_off_at_first_context.compare_exchange_strong(no_context_yet, EnvironmentTurnsRasteriserThreadsOff() ? 1 : 0);
   const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                             OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
   context_ = OSMesaCreateContextAttribs(attributes, nullptr);

@@ -12,6 +12,9 @@ namespace hdtrack::render::gl {
 
 // Sets LP_NUM_THREADS=0 unless the user set it (once per process, before any context).
 void PrepareEnvironment();
+// Whether llvmpipe runs without its own rasteriser threads in this process
+// (LP_NUM_THREADS unset or 0 when the first context was made, or now if none was).
+bool RasteriserThreadsOff();
 
 // One context per thread that renders. Before the process's first context it sets
 // LP_NUM_THREADS=0 (unless the user set it): llvmpipe's own rasteriser threads cost

@@ -97,8 +97,11 @@ void PolygonRendererGl::Draw(std::span<const Outlines* const> bodies, bool star_
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices_.size() * sizeof(float)), vertices_.data(),
                GL_STREAM_DRAW);
   glUniform1f(extent_location_, 1.0f / extent_);
+  // Tiles fill the framebuffer from its first row of tiles: clear and read back only
+  // the rows in use (a part-filled framebuffer for small batches).
+  const int used_rows = std::min(fb_.height, (count + tiles_x_ - 1) / tiles_x_ * tile_height_);
   glViewport(0, 0, fb_.width, fb_.height);
-  glScissor(0, 0, fb_.width, fb_.height);
+  glScissor(0, 0, fb_.width, used_rows);
   glClear(GL_COLOR_BUFFER_BIT);
   for (int i = 0; i < count; ++i) {
     if (tile_count_[i] == 0) continue;
@@ -107,7 +110,7 @@ void PolygonRendererGl::Draw(std::span<const Outlines* const> bodies, bool star_
     glScissor(x, y, tile_width_, tile_height_);
     glDrawArrays(GL_TRIANGLES, tile_first_[i], tile_count_[i]);
   }
-  glReadPixels(0, 0, fb_.width, fb_.height, GL_RED, GL_UNSIGNED_BYTE, pixels_.data());
+  glReadPixels(0, 0, fb_.width, used_rows, GL_RED, GL_UNSIGNED_BYTE, pixels_.data());
 }
 
 }  // namespace hdtrack::render

@@ -2,7 +2,9 @@
 
 #include <emmintrin.h>
 #include <semaphore.h>
+#include <pthread.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -37,6 +39,12 @@ long SadBytes(const uint8_t* a, const uint8_t* b, int n) {
   return total;
 }
 
+int BlockSize(int count, int workers, int tiles) {
+  const int rounds = (count + workers * tiles - 1) / (workers * tiles);  // framebuffers per worker
+  const int blocks = std::max(1, rounds * workers);
+  return std::clamp((count + blocks - 1) / blocks, 1, tiles);
+}
+
 // ---- ScoringWorker ----
 
 struct ScoringWorker::State {
@@ -64,11 +72,11 @@ ScoringWorker::~ScoringWorker() {
 void ScoringWorker::ScoreBlocks(const ScoringSetup& setup, const ScoringBatch& batch) {
   State& s = *state_;
   s.context.MakeCurrent();
-  const int tiles = s.renderer.Tiles();
+  const int block = std::clamp(batch.block, 1, s.renderer.Tiles());
   const bool star = setup.projector.Distorted();
   Pose pose;
-  for (int begin = batch.next->fetch_add(tiles); begin < batch.count; begin = batch.next->fetch_add(tiles)) {
-    const int count = std::min(tiles, batch.count - begin);
+  for (int begin = batch.next->fetch_add(block); begin < batch.count; begin = batch.next->fetch_add(block)) {
+    const int count = std::min(block, batch.count - begin);
     for (int k = 0; k < count; ++k) {
       pose = Eigen::Map<const Pose>(batch.poses + static_cast<size_t>(begin + k) * kPoseDoubles);
       BuildBody(pose, setup.shape, s.bodies[k]);
@@ -85,6 +93,16 @@ void ScoringWorker::ScoreBlocks(const ScoringSetup& setup, const ScoringBatch& b
     }
   }
 }
+
+namespace {
+
+double CpuClockSeconds(clockid_t clock) {
+  timespec t{};
+  if (clock_gettime(clock, &t) != 0) return 0;
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+}  // namespace
 
 // ---- ThreadWorkers ----
 
@@ -147,6 +165,14 @@ void ThreadWorkers::Loop(int index) {
   }
 }
 
+double ThreadWorkers::CpuSeconds() {
+  double total = 0;
+  clockid_t clock{};
+  for (std::thread& t : threads_)
+    if (pthread_getcpuclockid(t.native_handle(), &clock) == 0) total += CpuClockSeconds(clock);
+  return total;
+}
+
 void ThreadWorkers::Run(const ScoringBatch& batch) {
   {
     std::lock_guard lock(mutex_);
@@ -170,38 +196,64 @@ namespace {
 
 constexpr int kMaxProcesses = 64;
 constexpr int kCandidatesPerRoundTrip = 2048;
+constexpr int kPollSeconds = 1;    // how often a waiting side checks the other is alive
+constexpr int kStallSeconds = 60;  // no progress for this long = a hung worker
 
 size_t RoundUp(size_t n) { return (n + 63) / 64 * 64; }
 
-timespec SecondsFromNow(int seconds) {
+timespec MonotonicSecondsFromNow(int seconds) {
   timespec t{};
-  clock_gettime(CLOCK_REALTIME, &t);
+  clock_gettime(CLOCK_MONOTONIC, &t);
   t.tv_sec += seconds;
   return t;
 }
 
+// How a reaped child ended, for the error message.
+std::string DescribeEnd(pid_t pid, int status) {
+  const std::string who = "worker process " + std::to_string(pid);
+  if (WIFSIGNALED(status)) return who + " was killed by signal " + std::to_string(WTERMSIG(status)) + " (" +
+                                  strsignal(WTERMSIG(status)) + ")";
+  if (WIFEXITED(status)) return who + " exited with status " + std::to_string(WEXITSTATUS(status));
+  return who + " ended";
+}
+
+// SIGINT / SIGTERM blocked on the calling thread for the lifetime of this object:
+// a child must not die from one delivered between fork() and its ignoring them.
+class InterruptsBlocked {
+ public:
+  InterruptsBlocked() {
+    sigset_t interrupts;
+    sigemptyset(&interrupts);
+    sigaddset(&interrupts, SIGINT);
+    sigaddset(&interrupts, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &interrupts, &previous_);
+  }
+  ~InterruptsBlocked() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+  const sigset_t& Previous() const { return previous_; }
+
+ private:
+  sigset_t previous_{};
+};
+
 }  // namespace
 
 struct ProcessWorkers::Shared {
-  std::atomic<int> next{0};
-  int count = 0;
+  std::atomic<int> next{0};  // next candidate to hand out (also the parent's progress gauge)
+  int count = 0;             // candidates in this round trip
+  int block = 1;             // candidates per hand-out
   std::atomic<int> stop{0};
   std::atomic<int> failed{0};
   char error[512] = {};
   pid_t parent = 0;
-  sem_t done;
-  sem_t start[kMaxProcesses];
+  sem_t done;                     // one post per child per round trip (and after set-up)
+  sem_t start[kMaxProcesses];     // one per child: a round trip (or stop) begins
 
   void Fail(const char* what) {
     if (failed.exchange(1) == 0) std::strncpy(error, what, sizeof error - 1);
   }
 };
 
-bool ProcessWorkers::Available() {
-  gl::PrepareEnvironment();
-  const char* threads = std::getenv("LP_NUM_THREADS");
-  return threads == nullptr || std::string(threads) == "0";
-}
+bool ProcessWorkers::Available() { return gl::RasteriserThreadsOff(); }
 
 ProcessWorkers::ProcessWorkers(int count, const ScoringSetup& setup) : setup_(setup), capacity_(kCandidatesPerRoundTrip) {
   if (count < 1 || count > kMaxProcesses) throw Error("SilhouetteScorer: 1 to 64 worker processes");
@@ -218,28 +270,16 @@ ProcessWorkers::ProcessWorkers(int count, const ScoringSetup& setup) : setup_(se
   poses_ = reinterpret_cast<double*>(base + control + foreground);
   costs_ = reinterpret_cast<double*>(base + control + foreground + poses);
   shared_->parent = getpid();
-  sem_init(&shared_->done, /*pshared=*/1, 0);
-  for (int i = 0; i < count; ++i) sem_init(&shared_->start[i], 1, 0);
-  for (int i = 0; i < count; ++i) {
-    const pid_t pid = fork();
-    if (pid == 0) ChildMain(i);
-    if (pid < 0) {
-      const std::string reason = std::strerror(errno);
-      Shutdown();
-      throw Error("SilhouetteScorer: cannot start a worker process: " + reason);
-    }
-    children_.push_back(pid);
-  }
   try {
+    bool semaphores = sem_init(&shared_->done, /*pshared=*/1, 0) == 0;
+    for (int i = 0; i < count && semaphores; ++i) semaphores = sem_init(&shared_->start[i], 1, 0) == 0;
+    if (!semaphores) throw Error(std::string("SilhouetteScorer: no process-shared semaphores: ") + std::strerror(errno));
+    ForkChildren(count);
     WaitForWorkers("set-up");
+    if (shared_->failed.load()) throw Error(std::string("SilhouetteScorer worker: ") + shared_->error);
   } catch (...) {
     Shutdown();
     throw;
-  }
-  if (shared_->failed.load()) {
-    const std::string what = shared_->error;
-    Shutdown();
-    throw Error("SilhouetteScorer worker: " + what);
   }
 }
 
@@ -247,10 +287,29 @@ ProcessWorkers::~ProcessWorkers() { Shutdown(); }
 
 uint8_t* ProcessWorkers::Foreground() { return foreground_; }
 
+void ProcessWorkers::ForkChildren(int count) {
+  const InterruptsBlocked blocked;
+  for (int i = 0; i < count; ++i) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      // The terminal's Ctrl-C reaches the whole process group; `track` finishes its
+      // frame on SIGINT / SIGTERM, which needs the workers: they ignore both and end
+      // when told to or when the parent is gone.
+      std::signal(SIGINT, SIG_IGN);
+      std::signal(SIGTERM, SIG_IGN);
+      prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (getppid() != shared_->parent) _exit(0);  // the parent died before prctl
+      pthread_sigmask(SIG_SETMASK, &blocked.Previous(), nullptr);
+      ChildMain(i);
+    }
+    if (pid < 0) throw Error(std::string("SilhouetteScorer: cannot start a worker process: ") + std::strerror(errno));
+    children_.push_back(pid);
+  }
+}
+
 void ProcessWorkers::ChildMain(int index) {
   // Only this worker's context and the shared mapping from here on; never return or
   // unwind into the parent's frames, never flush its stdio buffers: leave with _exit.
-  std::signal(SIGINT, SIG_IGN);
   std::unique_ptr<ScoringWorker> worker;
   try {
     worker = std::make_unique<ScoringWorker>(setup_);
@@ -261,8 +320,8 @@ void ProcessWorkers::ChildMain(int index) {
   }
   sem_post(&shared_->done);
   while (true) {
-    const timespec deadline = SecondsFromNow(1);
-    if (sem_timedwait(&shared_->start[index], &deadline) != 0) {
+    const timespec deadline = MonotonicSecondsFromNow(kPollSeconds);
+    if (sem_clockwait(&shared_->start[index], CLOCK_MONOTONIC, &deadline) != 0) {
       if (errno != EINTR && errno != ETIMEDOUT) _exit(2);
       if (getppid() != shared_->parent) _exit(0);  // the parent is gone
       continue;
@@ -270,7 +329,8 @@ void ProcessWorkers::ChildMain(int index) {
     if (shared_->stop.load()) _exit(0);
     if (worker) {
       try {
-        worker->ScoreBlocks(setup_, ScoringBatch{poses_, shared_->count, costs_, foreground_, &shared_->next});
+        worker->ScoreBlocks(setup_,
+                            ScoringBatch{poses_, shared_->count, costs_, foreground_, &shared_->next, shared_->block});
       } catch (const std::exception& e) {
         shared_->Fail(e.what());
       } catch (...) {
@@ -281,32 +341,61 @@ void ProcessWorkers::ChildMain(int index) {
   }
 }
 
-// One post on `done` per child; a child that dies instead is an error, not a hang.
+void ProcessWorkers::ThrowIfAChildEnded(const char* what) {
+  for (pid_t& pid : children_) {
+    if (pid <= 0) continue;
+    int status = 0;
+    const pid_t reaped = waitpid(pid, &status, WNOHANG);
+    if (reaped == 0) continue;
+    // ECHILD: reaped by someone else (SIGCHLD ignored): gone all the same.
+    const std::string how = reaped == pid ? DescribeEnd(pid, status) : "worker process " + std::to_string(pid) + " ended";
+    pid = -1;
+    broken_ = true;
+    throw Error("SilhouetteScorer: " + how + " during " + what + "; the scorer cannot be used any more");
+  }
+}
+
+// One post on `done` per child. A child that dies instead, or workers that make no
+// progress (no candidate handed out, no child done) for kStallSeconds, are an
+// error, not a hang. A signal to the parent (EINTR) just resumes the wait.
 void ProcessWorkers::WaitForWorkers(const char* what) {
+  int last_next = shared_->next.load();
+  int idle_seconds = 0;
   for (size_t received = 0; received < children_.size();) {
-    const timespec deadline = SecondsFromNow(2);
-    if (sem_timedwait(&shared_->done, &deadline) == 0) {
+    const timespec deadline = MonotonicSecondsFromNow(kPollSeconds);
+    if (sem_clockwait(&shared_->done, CLOCK_MONOTONIC, &deadline) == 0) {
       ++received;
+      idle_seconds = 0;
       continue;
     }
     if (errno == EINTR) continue;
-    for (pid_t& pid : children_) {
-      int status = 0;
-      if (pid > 0 && waitpid(pid, &status, WNOHANG) == pid) {
-        pid = -1;
-        throw Error(std::string("SilhouetteScorer: a worker process ended unexpectedly during ") + what);
-      }
+    ThrowIfAChildEnded(what);
+    const int next = shared_->next.load();
+    idle_seconds = next == last_next ? idle_seconds + kPollSeconds : 0;
+    last_next = next;
+    if (idle_seconds >= kStallSeconds) {
+      broken_ = true;
+      throw Error(std::string("SilhouetteScorer: the worker processes made no progress for ") +
+                  std::to_string(kStallSeconds) + " s during " + what + "; the scorer cannot be used any more");
     }
   }
 }
 
-void ProcessWorkers::Score(std::span<const Pose> candidates, std::span<double> costs) {
+double ProcessWorkers::CpuSeconds() const {
+  double total = 0;
+  clockid_t clock{};
   for (pid_t pid : children_)
-    if (pid <= 0) throw Error("SilhouetteScorer: a worker process has ended; the scorer cannot score any more");
+    if (pid > 0 && clock_getcpuclockid(pid, &clock) == 0) total += CpuClockSeconds(clock);
+  return total;
+}
+
+void ProcessWorkers::Score(std::span<const Pose> candidates, std::span<double> costs) {
+  if (broken_) throw Error("SilhouetteScorer: a worker process has ended; the scorer cannot score any more");
   for (size_t offset = 0; offset < candidates.size(); offset += capacity_) {
     const int count = static_cast<int>(std::min<size_t>(capacity_, candidates.size() - offset));
     std::memcpy(poses_, candidates[offset].data(), sizeof(double) * kPoseDoubles * count);
     shared_->count = count;
+    shared_->block = BlockSize(count, Count(), setup_.tiles_x * setup_.tiles_y);
     shared_->next.store(0);
     for (size_t i = 0; i < children_.size(); ++i) sem_post(&shared_->start[i]);  // (a release barrier)
     WaitForWorkers("scoring");
@@ -321,19 +410,23 @@ void ProcessWorkers::Score(std::span<const Pose> candidates, std::span<double> c
 
 void ProcessWorkers::Shutdown() {
   if (!shared_) return;
-  shared_->stop.store(1);
-  for (size_t i = 0; i < children_.size(); ++i) sem_post(&shared_->start[i]);
-  for (pid_t pid : children_) {
-    if (pid <= 0) continue;
-    int status = 0;
-    bool reaped = false;
-    for (int tries = 0; tries < 200 && !reaped; ++tries) {  // up to 2 s to finish
-      reaped = waitpid(pid, &status, WNOHANG) != 0;
-      if (!reaped) usleep(10000);
-    }
-    if (!reaped) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
+  // A forked copy of the parent (fork without exec, then exit) shares the mapping
+  // but not the children: it must not stop them.
+  if (getpid() == shared_->parent) {
+    shared_->stop.store(1);
+    for (size_t i = 0; i < children_.size(); ++i) sem_post(&shared_->start[i]);
+    for (pid_t pid : children_) {
+      if (pid <= 0) continue;
+      int status = 0;
+      bool reaped = false;
+      for (int tries = 0; tries < 200 && !reaped; ++tries) {  // up to 2 s to finish a round trip
+        reaped = waitpid(pid, &status, WNOHANG) != 0;        // (or -1: not ours any more)
+        if (!reaped) usleep(10000);
+      }
+      if (!reaped) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &status, 0);
+      }
     }
   }
   children_.clear();

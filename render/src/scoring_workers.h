@@ -9,8 +9,11 @@
 // docs/BENCHMARKS.md). ProcessWorkers fork() one child per worker when the scorer is
 // built; inputs and costs travel through one shared anonymous mapping, start/done
 // through process-shared semaphores. A child touches nothing but its own context and
-// that mapping, ignores SIGINT (the parent decides when to stop), dies with its
-// parent (PR_SET_PDEATHSIG) and leaves with _exit. ThreadWorkers is the in-process
+// that mapping, ignores SIGINT and SIGTERM (the parent decides when to stop: `track`
+// finishes its frame first), dies with its parent (PR_SET_PDEATHSIG, and it checks
+// getppid) and leaves with _exit. fork() copies only the calling thread: build the
+// workers while no other thread renders with OSMesa, on a thread that outlives them
+// (the death signal follows the forking thread). ThreadWorkers is the in-process
 // fall-back (and the reference the tests compare against).
 #include <sys/types.h>
 
@@ -50,7 +53,13 @@ struct ScoringBatch {
   double* costs = nullptr;
   const uint8_t* foreground = nullptr;  // width x height, 0 / 255, rows contiguous
   std::atomic<int>* next = nullptr;     // next candidate index to hand out
+  int block = 1;                        // candidates per hand-out (at most one framebuffer's tiles)
 };
+
+// Candidates per hand-out so that every worker gets a share of a small batch (the
+// tracker scores batches of 9-41 as well as 250): as many blocks as fill the
+// framebuffers, rounded up to a multiple of the workers, of equal size.
+int BlockSize(int count, int workers, int tiles);
 
 // One worker's renderer and buffers; lives on the thread (or in the process) that uses it.
 class ScoringWorker {
@@ -70,6 +79,7 @@ class ThreadWorkers {
   ~ThreadWorkers();
   void Run(const ScoringBatch& batch);  // returns when every candidate is scored; rethrows a worker's error
   int Count() const { return static_cast<int>(threads_.size()); }
+  double CpuSeconds();  // summed over the worker threads
 
  private:
   void Loop(int index);
@@ -87,13 +97,20 @@ class ThreadWorkers {
 
 class ProcessWorkers {
  public:
-  // Forks `count` children; throws hdtrack::Error when that or their set-up fails.
+  // Forks `count` children; throws hdtrack::Error when the mapping, a semaphore, a
+  // fork or a child's OSMesa set-up fails (nothing is left behind then).
   ProcessWorkers(int count, const ScoringSetup& setup);
-  ~ProcessWorkers();
+  ~ProcessWorkers();  // stops and reaps the children (SIGKILL after 2 s)
+  ProcessWorkers(const ProcessWorkers&) = delete;
+  ProcessWorkers& operator=(const ProcessWorkers&) = delete;
   // The shared foreground buffer (width x height bytes) the children read.
   uint8_t* Foreground();
+  // Throws hdtrack::Error when a child ended (naming how) or made no progress for a
+  // minute; the workers cannot be used after that. No allocation unless it throws.
   void Score(std::span<const Pose> candidates, std::span<double> costs);
   int Count() const { return static_cast<int>(children_.size()); }
+  std::span<const pid_t> Pids() const { return children_; }  // -1 once reaped early
+  double CpuSeconds() const;  // summed over the live children
 
   // Whether worker processes can be used here: llvmpipe without rasteriser threads
   // (LP_NUM_THREADS unset or 0) so that forked children hold no half-owned threads.
@@ -102,7 +119,9 @@ class ProcessWorkers {
  private:
   struct Shared;
   [[noreturn]] void ChildMain(int index);
+  void ForkChildren(int count);
   void WaitForWorkers(const char* what);
+  void ThrowIfAChildEnded(const char* what);
   void Shutdown();
   const ScoringSetup& setup_;
   Shared* shared_ = nullptr;
@@ -112,6 +131,7 @@ class ProcessWorkers {
   double* costs_ = nullptr;
   uint8_t* foreground_ = nullptr;
   std::vector<pid_t> children_;
+  bool broken_ = false;  // a child ended or hung: no more scoring
 };
 
 }  // namespace hdtrack::render

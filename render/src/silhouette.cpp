@@ -8,6 +8,7 @@
 
 #include "gl.h"
 #include "hdtrack/core/error.h"
+#include "hdtrack/core/log.h"
 #include "hdtrack/render/outline.h"
 #include "polygon_gl.h"
 #include "scoring_workers.h"
@@ -110,7 +111,14 @@ struct SilhouetteScorer::Impl {
         camera_width(camera.width), camera_height(camera.height) {
     const int count = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
     if (options.processes && ProcessWorkers::Available()) {
-      processes = std::make_unique<ProcessWorkers>(count, setup);
+      try {
+        processes = std::make_unique<ProcessWorkers>(count, setup);
+      } catch (const Error& e) {
+        LogWarning(std::string(e.what()) + "; scoring with worker threads in this process instead (slower: " +
+                   "llvmpipe renders one context at a time per process)");
+      }
+    }
+    if (processes) {
       foreground = cv::Mat(height, width, CV_8UC1, processes->Foreground());  // shared with the children
       foreground.setTo(0);
     } else {
@@ -163,8 +171,9 @@ void SilhouetteScorer::Score(std::span<const Pose> candidates, std::span<double>
     return;
   }
   m.next.store(0);
-  m.threads->Run(ScoringBatch{candidates.data()->data(), static_cast<int>(candidates.size()), costs.data(),
-                              m.foreground.data, &m.next});
+  const int count = static_cast<int>(candidates.size());
+  m.threads->Run(ScoringBatch{candidates.data()->data(), count, costs.data(), m.foreground.data, &m.next,
+                              BlockSize(count, m.threads->Count(), m.setup.tiles_x * m.setup.tiles_y)});
 }
 
 const cv::Mat& SilhouetteScorer::ScoringForeground() const { return impl_->foreground; }
@@ -172,5 +181,8 @@ int SilhouetteScorer::Width() const { return impl_->setup.width; }
 int SilhouetteScorer::Height() const { return impl_->setup.height; }
 int SilhouetteScorer::Threads() const { return impl_->processes ? impl_->processes->Count() : impl_->threads->Count(); }
 bool SilhouetteScorer::UsesProcesses() const { return impl_->processes != nullptr; }
+double SilhouetteScorer::WorkerCpuSeconds() const {
+  return impl_->processes ? impl_->processes->CpuSeconds() : impl_->threads->CpuSeconds();
+}
 
 }  // namespace hdtrack::render

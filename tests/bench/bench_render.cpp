@@ -2,8 +2,9 @@
 // back + SAD) on batches of walking poses, at three scoring resolutions.
 #include <benchmark/benchmark.h>
 
-#include <ctime>
+#include <chrono>
 #include <opencv2/core.hpp>
+#include <span>
 
 #include "hdtrack/render/silhouette.h"
 #include "walk_poses.h"
@@ -12,14 +13,13 @@ namespace hdtrack {
 namespace {
 
 constexpr int kBatch = 250;
+// One tracker frame: the 250 root particles, then 12 part refinements of 41 samples
+// (about 6 part nodes x 2 passes x (40 + 1)): 742 evaluations, in 13 calls.
+constexpr int kFrameBatches[] = {250, 41, 41, 41, 41, 41, 41, 41, 41, 41, 41, 41, 41};
+constexpr int kOneBatch[] = {kBatch};
 
-double ProcessCpuSeconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-void ScoreBatches(benchmark::State& state, int width, int height, bool distorted = false) {
+void ScoreBatches(benchmark::State& state, int width, int height, bool distorted = false,
+                  std::span<const int> batches = kOneBatch) {
   Camera camera = test::SideViewCamera();
   if (distorted) camera.distortion << -0.30, 0.10, 0.002, -0.001, 0;  // strong barrel distortion
   render::BodyShape shape;
@@ -33,20 +33,26 @@ void ScoreBatches(benchmark::State& state, int width, int height, bool distorted
   scorer.SetForeground(foreground);
   const std::vector<Pose> candidates = test::CandidateBatch(kBatch, 7);
   std::vector<double> costs(candidates.size());
-  const double cpu_start = ProcessCpuSeconds();
+  const double cpu_start = scorer.WorkerCpuSeconds();
+  const auto wall_start = std::chrono::steady_clock::now();
+  int evaluations = 0;
   for (auto _ : state) {
-    scorer.Score(candidates, costs);
-    benchmark::DoNotOptimize(costs.data());
+    for (const int count : batches) {
+      scorer.Score(std::span(candidates.data(), count), std::span(costs.data(), count));
+      benchmark::DoNotOptimize(costs.data());
+    }
   }
-  const double cpu_seconds = ProcessCpuSeconds() - cpu_start;
-  state.SetItemsProcessed(state.iterations() * kBatch);
+  for (const int count : batches) evaluations += count;
+  const double wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const double cpu_seconds = scorer.WorkerCpuSeconds() - cpu_start;
+  state.SetItemsProcessed(state.iterations() * evaluations);
   state.counters["workers"] = scorer.Threads();
   state.counters["processes"] = scorer.UsesProcesses();
-  // Candidates per CPU-second over all threads: what one core does when not shared
-  // (the wall-clock rate above is what counts; this one helps on a busy machine).
-  // Worker processes' CPU time is not the benchmark process's, so only for threads.
-  if (!scorer.UsesProcesses())
-    state.counters["per_cpu_s"] = static_cast<double>(state.iterations() * kBatch) / cpu_seconds;
+  // Candidates per CPU-second summed over the workers: what one core does when not
+  // shared. And the cores the workers kept busy on average: about 2 when they run
+  // side by side, about 1 when they take turns (llvmpipe's lock, or a busy machine).
+  state.counters["per_cpu_s"] = static_cast<double>(state.iterations() * evaluations) / cpu_seconds;
+  state.counters["cores"] = cpu_seconds / wall_seconds;
 }
 
 void BM_SilhouetteScore_80x60(benchmark::State& state) { ScoreBatches(state, 80, 60); }
@@ -54,6 +60,9 @@ void BM_SilhouetteScore_160x120(benchmark::State& state) { ScoreBatches(state, 1
 void BM_SilhouetteScore_320x240(benchmark::State& state) { ScoreBatches(state, 320, 240); }
 // Lens distortion: every outline vertex through Camera::Distort, generator images subdivided.
 void BM_SilhouetteScore_160x120_Distorted(benchmark::State& state) { ScoreBatches(state, 160, 120, true); }
+// A tracker-like frame (kFrameBatches): small batches cost hand-over latency and balance.
+// Iterations per second = frames per second of scoring alone.
+void BM_SilhouetteScore_160x120_Frame(benchmark::State& state) { ScoreBatches(state, 160, 120, false, kFrameBatches); }
 
 // Args: {workers (0 = default 2), tiles per side (0 = default 4), 1 = worker threads instead of processes}.
 // /0/0/0 is the default configuration, the one the tracker uses.
@@ -69,6 +78,12 @@ BENCHMARK(BM_SilhouetteScore_160x120)
     ->UseRealTime();
 BENCHMARK(BM_SilhouetteScore_320x240)->Args({0, 0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SilhouetteScore_160x120_Distorted)->Args({0, 0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SilhouetteScore_160x120_Frame)
+    ->Args({0, 0, 0})
+    ->Args({0, 0, 1})
+    ->Args({1, 0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace hdtrack

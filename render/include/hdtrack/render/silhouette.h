@@ -67,9 +67,11 @@ class SilhouetteScorer : public PoseScorer {
   struct Options {
     int threads = 2;               // workers, one OSMesa context each (0 = one per hardware thread)
     // Workers as forked child processes (llvmpipe rasterises one context at a time per
-    // process, so threads barely add up; processes do). Falls back to threads when
-    // LP_NUM_THREADS is set non-zero. Construct the scorer on a long-lived thread while
-    // no other thread renders with OSMesa; call Score from one thread at a time.
+    // process, so threads barely add up; processes do). Falls back to threads, with a
+    // warning, when LP_NUM_THREADS is set non-zero or shared memory / fork fail. The
+    // children ignore SIGINT and SIGTERM (the caller decides when to stop) and end with
+    // the scorer or with the process. Construct the scorer on a thread that outlives it
+    // while no other thread renders with OSMesa; call Score from one thread at a time.
     bool processes = true;
     double tolerance_px = 0.1;     // outline chord tolerance at scoring resolution
     int tiles_x = 4, tiles_y = 4;  // bodies per framebuffer (one glReadPixels each)
@@ -86,8 +88,9 @@ class SilhouetteScorer : public PoseScorer {
   // with DownsampleMask. Throws hdtrack::Error when the size or type is wrong.
   void SetForeground(const cv::Mat& mask);
   // costs[i] = number of scoring-resolution pixels where candidate i's silhouette and
-  // the foreground differ. Candidates are spread over the worker threads; no
-  // allocation per call. costs.size() must equal candidates.size().
+  // the foreground differ, whatever the workers and tiles. Candidates are spread over
+  // the workers; no allocation per call. costs.size() must equal candidates.size().
+  // Throws hdtrack::Error when a worker process ended or hung (the scorer is then unusable).
   void Score(std::span<const Pose> candidates, std::span<double> costs) override;
 
   const cv::Mat& ScoringForeground() const;  // CV_8U 0/255, width x height
@@ -95,6 +98,9 @@ class SilhouetteScorer : public PoseScorer {
   int Height() const;
   int Threads() const;        // workers (threads or processes)
   bool UsesProcesses() const;
+  // CPU time the workers (threads or processes) have used so far, in seconds: with
+  // wall time it tells whether they ran side by side or shared one core.
+  double WorkerCpuSeconds() const;
 
  private:
   struct Impl;
