@@ -3,6 +3,7 @@ add_executable(hdtrack
   main.cpp
   progress.cpp
   cmd_eval.cpp
+  cmd_track.cpp
   cmd_train.cpp
   cmd_model_eval.cpp
   mocap_input.cpp

@@ -15,6 +15,7 @@ struct Command {
 // Registered in main.cpp; add one line there per new subcommand.
 // (none yet: each issue adds its own)
 Command RegisterEval(CLI::App& app);
+Command RegisterTrack(CLI::App& app);
 Command RegisterTrain(CLI::App& app);
 Command RegisterModelEval(CLI::App& app);
 Command RegisterSegment(CLI::App& app);

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
       app::RegisterTrain(app),
       app::RegisterModelEval(app),
       app::RegisterEval(app),
+      app::RegisterTrack(app),
       app::RegisterSegment(app),
       app::RegisterSynth(app),
       app::RegisterCalibrate(app),

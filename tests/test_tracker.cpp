@@ -216,7 +216,9 @@ TEST_F(ProceduralWalkers, HeadingFollowsTheWalkingDirectionInPerspective) {
       ++counted;
     }
   }
-  EXPECT_LT(heading_error / counted, 8 * M_PI / 180) << heading_error / counted * 180 / M_PI << " degrees";
+  // Measured 9.2 degrees (5.6 without the recovery samples' HMM prior, which slows
+  // the correction of a wrong start but keeps silhouettes from swapping legs).
+  EXPECT_LT(heading_error / counted, 11 * M_PI / 180) << heading_error / counted * 180 / M_PI << " degrees";
   EXPECT_TRUE(tracker.MotionHeading());
 }
 

@@ -77,6 +77,9 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
     ModelPoseToNormalised(pose, means[c]);
   }
   model_stature_mm_ = ChainStatureMm(means);
+  std::vector<double> heights;
+  for (const Pose& mean : means) heights.push_back(mean.row(2).maxCoeff() - mean.row(2).minCoeff());
+  landmark_height_per_stature_ = Median(heights) / model_stature_mm_;
   if (!(model_stature_mm_ > 500)) throw Error("tracker: the model's poses give an implausible stature");
 
   coords_.resize(dims_, n_);
@@ -85,11 +88,14 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
   next_offsets_.resize(3, n_);
   headings_.resize(n_);
   next_headings_.resize(n_);
+  prior_ = Eigen::VectorXd::Ones(n_);
+  next_prior_ = Eigen::VectorXd::Ones(n_);
   const int batch = std::max({n_, options.part_samples + 1, options.placement_samples + 1});
   placement_offsets_.resize(3, options.placement_samples + 1);
   placement_headings_.resize(options.placement_samples + 1);
   costs_.resize(batch);
   fitness_.resize(batch);
+  estimate_weights_.resize(n_);
   cumulative_.resize(batch);
   sorted_costs_.resize(batch);
   candidates_.assign(batch, Pose::Zero());
@@ -105,6 +111,8 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
   component_order_.reserve(k_);
   z_.resize(kMaxModelDims);
   sample_.resize(kMaxModelDims);
+  velocity_ = ModelVector::Zero(dims_);
+  previous_root_ = ModelVector::Zero(dims_);
   part_coords_.resize(HierarchicalModel::kNodeCount);
   for (int node = 1; node < model.NodeCount(); ++node) {
     const ModelNode& part = model.Node(node);
@@ -143,21 +151,32 @@ void Tracker::UpdateStature(const FrameObservation& observation) {
   estimated_stature_mm_ = sorted[sorted.size() / 2];
 }
 
-void Tracker::UpdateMotionHeading(const Eigen::Vector2d& position) {
-  cue_history_.push_back(position);
-  while (static_cast<int>(cue_history_.size()) > options_.heading_window) cue_history_.pop_front();
-  const Eigen::Vector2d travel = cue_history_.back() - cue_history_.front();
-  if (travel.norm() < options_.heading_motion_min_mm) return;
-  // Principal direction of the recent cue positions (least-squares line), oriented along the travel.
+std::optional<double> HeadingFromTrack(const std::deque<Eigen::Vector2d>& positions, double min_travel_mm) {
+  if (positions.size() < 2) return std::nullopt;
+  const Eigen::Vector2d travel = positions.back() - positions.front();
+  if (travel.norm() < min_travel_mm) return std::nullopt;
+  // Principal direction of the positions (least-squares line), oriented along the travel.
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (const auto& p : cue_history_) mean += p;
-  mean /= static_cast<double>(cue_history_.size());
+  for (const auto& p : positions) mean += p;
+  mean /= static_cast<double>(positions.size());
   Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
-  for (const auto& p : cue_history_) scatter += (p - mean) * (p - mean).transpose();
+  for (const auto& p : positions) scatter += (p - mean) * (p - mean).transpose();
   const double angle = 0.5 * std::atan2(2 * scatter(0, 1), scatter(0, 0) - scatter(1, 1));
   Eigen::Vector2d direction(std::cos(angle), std::sin(angle));
   if (direction.dot(travel) < 0) direction = -direction;
-  motion_heading_ = std::atan2(direction.y(), direction.x());
+  return std::atan2(direction.y(), direction.x());
+}
+
+void Tracker::UpdateMotionHeading(const Eigen::Vector2d& position) {
+  cue_history_.push_back(position);
+  while (static_cast<int>(cue_history_.size()) > options_.heading_window) cue_history_.pop_front();
+  if (const auto heading = HeadingFromTrack(cue_history_, options_.heading_motion_min_mm)) motion_heading_ = heading;
+}
+
+void Tracker::SetMotionHeadingHint(double heading, bool exact) {
+  motion_heading_ = WrapAngle(heading);
+  motion_heading_exact_ = exact;
+  heading_checked_ = started_;
 }
 
 double Tracker::StartHeading(int index) {
@@ -186,6 +205,7 @@ void Tracker::ModelPoseToWorld(const Pose& model_pose, const Eigen::Vector3d& of
 void Tracker::StartParticles() {
   const GaussianMixture& mixture = model_.Root().Mixture();
   heading_phase_ = uniform_(rng_);
+  prior_.setOnes();
   // n / k samples per Gaussian, the remainder (or, with n < k, all) to the heaviest.
   std::vector<int>& order = component_order_;
   order.resize(k_);
@@ -206,6 +226,7 @@ void Tracker::StartParticles() {
   }
   heading_checked_ = motion_heading_.has_value();
   lost_run_ = 0;
+  have_previous_root_ = have_velocity_ = false;
 }
 
 void Tracker::PredictParticles() {
@@ -218,6 +239,7 @@ void Tracker::PredictParticles() {
 
   // n - recovery samples by fitness (systematic resampling).
   const int resampled = n_ - recovery_;
+  next_prior_.head(resampled).setOnes();
   cumulative_[0] = fitness_[0];
   for (int i = 1; i < n_; ++i) cumulative_[i] = cumulative_[i - 1] + fitness_[i];
   const double total = cumulative_[n_ - 1];
@@ -231,6 +253,7 @@ void Tracker::PredictParticles() {
     auto r = next_coords_.col(s);
     r = coords_.col(i);
     if (options_.hmm_drift && to != from) r += mixture.Mean(to) - mixture.Mean(from);
+    if (options_.momentum > 0 && have_velocity_) r += options_.momentum * velocity_.head(dims_);
     for (int d = 0; d < dims_; ++d) z_[d] = normal_(rng_);
     r.noalias() += options_.diffusion * (mixture.CholeskyFactor(to) * z_.head(dims_));
     next_offsets_.col(s) = offsets_.col(i) + Eigen::Vector3d(options_.offset_sigma_mm * normal_(rng_),
@@ -260,9 +283,12 @@ void Tracker::PredictParticles() {
   coords_.swap(next_coords_);
   offsets_.swap(next_offsets_);
   headings_.swap(next_headings_);
+  prior_.swap(next_prior_);
 }
 
 void Tracker::DrawRecoverySample(int component, int slot) {
+  // Its prior: how likely the HMM makes its Gaussian next, relative to uniform.
+  next_prior_[slot] = std::clamp(k_ * next_state_[component] / next_state_.sum(), options_.recovery_prior_floor, 1.0);
   auto r = next_coords_.col(slot);
   model_.Root().Mixture().Sample(component, rng_, r);
   next_offsets_.col(slot) = estimate_offset_ + Eigen::Vector3d(2 * options_.offset_sigma_mm * normal_(rng_),
@@ -341,10 +367,39 @@ void Tracker::WeighParticles(PoseScorer& scorer) {
   scorer.Score(std::span<const Pose>(candidates_.data(), n_), std::span<double>(costs_.data(), n_));
   info_.scored += n_;
   info_.fitness_c = ComputeFitness(n_);
+  if (options_.recovery_prior_floor < 1) {
+    auto fitness = fitness_.head(n_);
+    fitness.array() *= prior_.array();
+    fitness /= fitness.sum();
+  }
 }
 
 void Tracker::EstimateFromParticles() {
-  auto fitness = fitness_.head(n_);
+  auto fitness = estimate_weights_.head(n_);
+  fitness = fitness_.head(n_);
+  if (options_.mode_estimate) {
+    // Only the mode the best sample is in: fitness x a Gaussian kernel of one
+    // cluster-sigma (Mahalanobis, in the best sample's most probable Gaussian)
+    // around the best sample, so two poses that both fit (which leg is in front,
+    // seen from the side) are not averaged into a third that fits neither.
+    const GaussianMixture& mixture = model_.Root().Mixture();
+    int best = 0;
+    for (int i = 1; i < n_; ++i)
+      if (fitness_[i] > fitness_[best]) best = i;
+    auto membership = membership_.head(k_);
+    mixture.Membership(coords_.col(best), membership);
+    int cluster = 0;
+    membership.maxCoeff(&cluster);
+    const auto factor = mixture.CholeskyFactor(cluster).triangularView<Eigen::Lower>();
+    z_.resize(dims_);
+    for (int i = 0; i < n_; ++i) {
+      z_ = coords_.col(i) - coords_.col(best);
+      factor.solveInPlace(z_);
+      fitness[i] *= std::exp(-0.5 * z_.squaredNorm());
+    }
+    fitness /= fitness.sum();
+    z_.resize(kMaxModelDims);
+  }
   sample_.resize(dims_);
   sample_.noalias() = coords_ * fitness;
   model_.PoseFromRoot(sample_, estimate_model_);
@@ -355,6 +410,20 @@ void Tracker::EstimateFromParticles() {
     cos_sum += fitness[i] * std::cos(headings_[i]);
   }
   estimate_heading_ = std::atan2(sin_sum, cos_sum);
+}
+
+void Tracker::UpdateVelocity() {
+  // Smoothed velocity of the root estimate in the eigenspace (per frame).
+  if (have_previous_root_) {
+    const auto step = sample_.head(dims_) - previous_root_.head(dims_);
+    if (have_velocity_)
+      velocity_.head(dims_) = 0.5 * velocity_.head(dims_) + 0.5 * step;
+    else
+      velocity_.head(dims_) = step;
+    have_velocity_ = true;
+  }
+  previous_root_.head(dims_) = sample_.head(dims_);
+  have_previous_root_ = true;
 }
 
 void Tracker::RefinePart(int node_index, PoseScorer& scorer, int pass) {
@@ -460,7 +529,7 @@ TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scor
     if (motion_heading_ && !heading_checked_ && HeadingIsEstimated()) {
       // The first motion heading: re-seed the headings when the particles settled on another direction.
       heading_checked_ = true;
-      if (std::abs(WrapAngle(estimate_heading_ - *motion_heading_)) > kPi / 3) {
+      if (std::abs(WrapAngle(estimate_heading_ - *motion_heading_)) > options_.heading_reseed_rad) {
         for (int i = 0; i < n_; ++i)
           headings_[i] = WrapAngle(*motion_heading_ + options_.start_heading_sigma_rad * normal_(rng_));
         estimate_heading_ = *motion_heading_;
@@ -470,6 +539,7 @@ TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scor
     WeighParticles(scorer);
   }
   EstimateFromParticles();
+  UpdateVelocity();
   ModelPoseToWorld(estimate_model_, estimate_offset_, estimate_heading_, out.root_only);
   if (options_.placement_samples > 0) RefinePlacement(scorer);
   if (options_.levels == TrackLevels::All)

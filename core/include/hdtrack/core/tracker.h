@@ -57,7 +57,7 @@
 // estimated pelvis, placed around the origin cue; least-squares line over the
 // last heading_window frames, once it has moved more than heading_motion_min_mm) centres the headings of starting and recovery
 // samples, and re-seeds the particles' headings once when it disagrees with the
-// estimate by more than 60 degrees; the particles refine it frame by frame,
+// estimate by more than heading_reseed_rad; the particles refine it frame by frame,
 // each frame pulled heading_motion_pull of the way toward the motion heading
 // (a person walks where they face).
 // Stature (beyond the paper): given, or the median of the observations'
@@ -97,6 +97,19 @@ struct TrackerOptions {
   double c_fixed = 1000;               // Fixed: C
   double diffusion = 0.35;             // resampled: r += diffusion * L_j z
   bool hmm_drift = true;               // move by mu_j - mu_k on a transition k -> j
+  // Beyond the paper: resampled samples also move by momentum x the root
+  // estimate's smoothed velocity in the eigenspace (0 = off).
+  double momentum = 0;
+  // Estimate from the best sample's mode only (beyond the paper): fitness x a
+  // Gaussian kernel (one cluster-sigma) around the best sample. false: the
+  // paper's weighted mean of all samples.
+  bool mode_estimate = false;
+  // Recovery samples' fitness is multiplied by how likely the HMM makes their
+  // Gaussian next relative to uniform, k L(j), clamped to [floor, 1] (beyond the
+  // paper: a proper importance weight for samples not drawn from the dynamics,
+  // so a pose that fits as well but is half a gait cycle away — the other leg in
+  // front, seen from the side — does not take over). 1 = the paper (no prior).
+  double recovery_prior_floor = 0.05;
   int start_iterations = 3;            // extra resample-and-weigh rounds on a starting frame
   // Position and heading (beyond the paper).
   double start_offset_sigma_mm = 120;  // spread of starting offsets from the cue, x and y
@@ -109,6 +122,7 @@ struct TrackerOptions {
   double fixed_heading_rad = 0;
   double heading_motion_min_mm = 250;  // the cue must move this far to give a heading
   int heading_window = 15;             // frames of cue history for the motion heading
+  double heading_reseed_rad = 0.5;     // re-seed headings when the first motion heading is this far off
   double heading_motion_pull = 0.1;    // per frame, headings move this share toward the motion heading
   // Placement refinement (beyond the paper): before the parts, samples of the
   // offset and heading around the estimate, weighed, fitness-weighted mean.
@@ -140,6 +154,11 @@ struct TrackerFrame {
   TrackerStepInfo info;
 };
 
+// Direction (yaw) of a ground track: the least-squares line through the
+// positions, oriented along the travel from the first to the last; empty when
+// the travel is shorter than min_travel_mm.
+std::optional<double> HeadingFromTrack(const std::deque<Eigen::Vector2d>& positions, double min_travel_mm);
+
 class Tracker {
  public:
   Tracker(const HierarchicalModel& model, const TrackerOptions& options);
@@ -149,9 +168,17 @@ class Tracker {
 
   const TrackerOptions& Options() const { return options_; }
   double ModelStatureMm() const { return model_stature_mm_; }
+  // Vertical extent of the landmarks (head centre to the lowest foot landmark)
+  // as a share of stature, over the model's component means: turns a landmark
+  // figure's height into a stature.
+  double LandmarkHeightPerStature() const { return landmark_height_per_stature_; }
   double StatureMm() const;  // current (given or estimated)
-  // The heading from the cue's motion, when it has moved far enough.
+  // The heading from the person's motion, when they have moved far enough.
   std::optional<double> MotionHeading() const { return motion_heading_; }
+  // A walking direction known before tracking starts (e.g. from the origin cues
+  // of the first frames, read ahead): starting samples are headed along it.
+  // exact = false: only its sense along a parallel view is known.
+  void SetMotionHeadingHint(double heading, bool exact = true);
 
  private:
   void ModelPoseToNormalised(const Pose& model_pose, Pose& normalised) const;
@@ -168,6 +195,7 @@ class Tracker {
   // Fitness of the first `count` entries of costs_ into fitness_; returns C.
   double ComputeFitness(int count);
   void EstimateFromParticles();
+  void UpdateVelocity();
   void RefinePart(int node_index, PoseScorer& scorer, int pass);
   void RefinePlacement(PoseScorer& scorer);
 
@@ -179,6 +207,7 @@ class Tracker {
 
   int n_ = 0, k_ = 0, dims_ = 0, recovery_ = 0;
   double model_stature_mm_ = 0;
+  double landmark_height_per_stature_ = 0.9;
   double scale_ = 1;
   bool started_ = false;
   int lost_run_ = 0;
@@ -198,10 +227,11 @@ class Tracker {
   Eigen::MatrixXd coords_, next_coords_;     // dims x n
   Eigen::Matrix3Xd offsets_, next_offsets_;  // 3 x n
   Eigen::VectorXd headings_, next_headings_;
+  Eigen::VectorXd prior_, next_prior_;       // 1, or a recovery sample's HMM prior
   Eigen::Matrix3Xd placement_offsets_;
   Eigen::VectorXd placement_headings_;
   // Scoring batch (root particles, or one part's samples).
-  Eigen::VectorXd costs_, fitness_, cumulative_, sorted_costs_;
+  Eigen::VectorXd costs_, fitness_, cumulative_, sorted_costs_, estimate_weights_;
   std::vector<Pose> candidates_;
   // HMM guidance.
   Eigen::MatrixXd transition_t_;             // A^T: column k = p(next | k)
@@ -209,6 +239,8 @@ class Tracker {
   Eigen::VectorXd weighted_membership_, next_state_, membership_, component_cumulative_;
   std::vector<int> component_order_;
   ModelVector z_, sample_;
+  ModelVector velocity_, previous_root_;  // root estimate's eigenspace velocity (momentum)
+  bool have_velocity_ = false, have_previous_root_ = false;
 
   // Current estimate (model coordinates, unscaled) and its placement.
   Pose estimate_model_ = Pose::Zero();

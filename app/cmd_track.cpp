@@ -1,0 +1,557 @@
+// hdtrack track: the main job (SPEC section 3). Frames are streamed: decode,
+// segment (Horprasert), origin cue, one tracker step weighed through the OSMesa
+// silhouette scorer (or 2D landmarks), and the row written and flushed at once.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <memory>
+#include <optional>
+
+#include "background_options.h"
+#include "command.h"
+#include "hdtrack/core/bvh_export.h"
+#include "hdtrack/core/camera.h"
+#include "hdtrack/core/error.h"
+#include "hdtrack/core/hierarchical_model.h"
+#include "hdtrack/core/landmark_scorer.h"
+#include "hdtrack/core/log.h"
+#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/tracker.h"
+#include "hdtrack/core/video.h"
+#include "hdtrack/render/overlay.h"
+#include "hdtrack/render/silhouette.h"
+#include "hdtrack/segmentation/origin_cue.h"
+#include "hdtrack/segmentation/segmenter.h"
+#include "progress.h"
+
+namespace hdtrack::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// SIGINT / SIGTERM: finish the current frame, then close every output so each
+// finished frame is kept under the final names.
+std::atomic<bool> g_interrupted{false};
+extern "C" void OnInterrupt(int) { g_interrupted.store(true); }
+
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    g_interrupted.store(false);
+    previous_int_ = std::signal(SIGINT, OnInterrupt);
+    previous_term_ = std::signal(SIGTERM, OnInterrupt);
+  }
+  ~InterruptGuard() {
+    std::signal(SIGINT, previous_int_);
+    std::signal(SIGTERM, previous_term_);
+  }
+
+ private:
+  void (*previous_int_)(int);
+  void (*previous_term_)(int);
+};
+
+struct TrackArgs {
+  std::string video, camera, model, out, overlay, bvh, landmarks, parallel;
+  BackgroundArgs background;
+  double stature_mm = 0;
+  int particles = 250;
+  std::string levels = "all";
+  std::uint64_t seed = 1;
+  int part_samples = 40;
+  int refine_passes = 2;
+  std::string score_size = "160x120";
+  int threads = 2;
+  double px_per_mm = 0;
+  std::vector<double> origin_px = {0, 0};
+  double fps = 0;
+  long max_frames = 0;
+  bool timing = false;
+  std::vector<std::string> tune;  // --tune KEY=VALUE
+};
+
+// --tune KEY=VALUE: the tracker's other settings (tracker.h TrackerOptions), for
+// experiments; unknown keys and bad values are errors.
+void ApplyTuning(const std::vector<std::string>& settings, TrackerOptions& options) {
+  for (const std::string& setting : settings) {
+    const auto equals = setting.find('=');
+    if (equals == std::string::npos) throw Error("--tune: expected KEY=VALUE, got '" + setting + "'");
+    const std::string key = setting.substr(0, equals), text = setting.substr(equals + 1);
+    double value = 0;
+    try {
+      size_t used = 0;
+      value = std::stod(text, &used);
+      if (used != text.size()) throw std::invalid_argument(text);
+    } catch (const std::exception&) {
+      throw Error("--tune " + key + ": expected a number, got '" + text + "'");
+    }
+    auto as_int = [&] { return static_cast<int>(std::lround(value)); };
+    if (key == "diffusion") options.diffusion = value;
+    else if (key == "momentum") options.momentum = value;
+    else if (key == "hmm_drift") options.hmm_drift = value != 0;
+    else if (key == "start_iterations") options.start_iterations = as_int();
+    else if (key == "c_target_ess") { options.fitness_scale = FitnessScale::TargetEss; options.c_target_ess = value; }
+    else if (key == "c_spread") { options.fitness_scale = FitnessScale::Spread; options.c_spread = value; }
+    else if (key == "c_fixed") { options.fitness_scale = FitnessScale::Fixed; options.c_fixed = value; }
+    else if (key == "part_local") options.part_sampling = value != 0 ? PartSampling::AroundEstimate : PartSampling::Cluster;
+    else if (key == "part_local_scale") options.part_local_scale = value;
+    else if (key == "placement_samples") options.placement_samples = as_int();
+    else if (key == "offset_sigma_mm") options.offset_sigma_mm = value;
+    else if (key == "height_sigma_mm") options.height_sigma_mm = value;
+    else if (key == "start_offset_sigma_mm") options.start_offset_sigma_mm = value;
+    else if (key == "heading_sigma_rad") options.heading_sigma_rad = value;
+    else if (key == "heading_motion_pull") options.heading_motion_pull = value;
+    else if (key == "heading_reseed_rad") options.heading_reseed_rad = value;
+    else if (key == "ground_contact") options.ground_contact = value != 0;
+    else if (key == "lost_confidence") options.lost_confidence = value;
+    else if (key == "lost_frames_to_restart") options.lost_frames_to_restart = as_int();
+    else if (key == "recovery_prior_floor") options.recovery_prior_floor = value;
+    else if (key == "mode_estimate") options.mode_estimate = value != 0;
+    else throw Error("--tune: unknown setting '" + key + "' (see core/tracker.h TrackerOptions)");
+  }
+}
+
+// Where the time goes, for the report at the end.
+struct Timing {
+  double decode = 0, segment = 0, score = 0, track = 0, output = 0;
+  long candidates = 0;
+  double Total() const { return decode + segment + track + output; }
+};
+
+double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+
+// Forwards to a scorer and adds up the time spent in it.
+class TimedScorer : public PoseScorer {
+ public:
+  TimedScorer(PoseScorer& inner, Timing& timing) : inner_(inner), timing_(timing) {}
+  void Score(std::span<const Pose> candidates, std::span<double> costs) override {
+    const auto start = Clock::now();
+    inner_.Score(candidates, costs);
+    timing_.score += Seconds(start);
+    timing_.candidates += static_cast<long>(candidates.size());
+  }
+
+ private:
+  PoseScorer& inner_;
+  Timing& timing_;
+};
+
+cv::Size ParseSize(const std::string& text, const std::string& option) {
+  int w = 0, h = 0;
+  char x = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || w < 8 || h < 8)
+    throw Error(option + ": expected WIDTHxHEIGHT (e.g. 160x120), got '" + text + "'");
+  return {w, h};
+}
+
+TrackerOptions TrackerOptionsFrom(const TrackArgs& args) {
+  TrackerOptions options;
+  options.particles = args.particles;
+  options.levels = args.levels == "root" ? TrackLevels::Root : TrackLevels::All;
+  options.seed = args.seed;
+  options.part_samples = args.part_samples;
+  options.refine_passes = args.refine_passes;
+  options.stature_mm = args.stature_mm;
+  ApplyTuning(args.tune, options);
+  return options;
+}
+
+// What the first frames tell before tracking starts (read ahead, then the video is
+// read again from the start): the walking direction, from the origin cues' ground
+// track, and the stature: the median apparent stature of the blob (seg::OriginCue:
+// the height of the box-top ray above the feet on the ground) over frames showing
+// the whole person, over the walking figure's height per stature (ApparentHeightPerStature).
+// A stooping walk still reads low: give --stature-mm when it is known.
+struct ReadAhead {
+  std::optional<double> heading;
+  std::vector<double> statures;
+};
+
+ReadAhead ReadAheadFirstFrames(const std::string& video_path, seg::Segmenter& segmenter, const Camera& camera,
+                               double stature_mm) {
+  constexpr int kFrames = 30;
+  VideoReader reader(video_path);
+  ReadAhead ahead;
+  std::deque<Eigen::Vector2d> track;
+  cv::Mat frame;
+  while (reader.FramesRead() < kFrames && reader.Read(frame)) {
+    const seg::SegmentResult& result = segmenter.Segment(frame);
+    if (!result.person) {
+      if (!track.empty()) break;  // only the first stretch with a person
+      continue;
+    }
+    const auto cue = seg::EstimateOrigin(*result.person, camera, stature_mm > 0 ? stature_mm : 1700);
+    if (!cue) continue;
+    track.push_back(cue->origin_mm.head<2>());
+    if (cue->ground_valid && cue->feet_in_view && cue->head_in_view && std::isfinite(cue->apparent_stature_mm))
+      ahead.statures.push_back(cue->apparent_stature_mm);
+  }
+  segmenter.Reset();
+  ahead.heading = HeadingFromTrack(track, 250);
+  return ahead;
+}
+
+// The blob's apparent height while walking over the stature: the model's walking
+// poses' landmark height per stature (head centre over the lowest foot landmark),
+// plus the head sphere's radius above it and the toe cone's below.
+double ApparentHeightPerStature(const Tracker& tracker) {
+  return tracker.LandmarkHeightPerStature() + kHeadRadiusFraction + render::BodyRatios{}.toe;
+}
+
+double StatureFromReadAhead(const std::string& video_path, std::vector<double> statures, double height_per_stature) {
+  if (statures.size() < 3)
+    throw Error(video_path + ": cannot estimate the stature (fewer than 3 of the first 30 frames show the whole "
+                             "person standing on the ground): give --stature-mm");
+  std::nth_element(statures.begin(), statures.begin() + statures.size() / 2, statures.end());
+  const double stature = statures[statures.size() / 2] / height_per_stature;
+  if (stature < 1000 || stature > 2300)
+    throw Error(video_path + ": the estimated stature " + std::to_string(static_cast<int>(stature)) +
+                " mm is implausible (check the camera's ground plane): give --stature-mm");
+  return stature;
+}
+
+// Overlay (paper figure 10): the frame with the fitted figure tinted and outlined and
+// its skeleton, a side view of the 3D skeleton beside it, frame number and status.
+class OverlayWriter {
+ public:
+  OverlayWriter(const std::string& path, double fps, const ImageProjection& projection, const Camera* camera,
+                double stature_mm)
+      : path_(path), fps_(fps), projection_(projection), stature_mm_(stature_mm) {
+    if (camera) renderer_ = std::make_unique<render::SilhouetteRenderer>(*camera, render::BodyShape{stature_mm});
+  }
+  void Write(const cv::Mat& frame, const TrackRow& row) {
+    cv::Mat canvas = frame.clone();
+    if (row.pose) {
+      if (renderer_) {
+        renderer_->Render(*row.pose, mask_);
+        render::TintMask(canvas, mask_, cv::Scalar(60, 200, 255), 0.3);
+        render::DrawMaskOutline(canvas, mask_, cv::Scalar(0, 220, 255), 1);
+      }
+      render::DrawSkeleton(canvas, projection_, *row.pose, 2);
+    }
+    char label[96];
+    std::snprintf(label, sizeof label, "frame %ld  %s", row.frame, std::string(TrackStatusName(row.status)).c_str());
+    std::string text = label;
+    if (row.fitness) {
+      std::snprintf(label, sizeof label, "  fitness %.2f", *row.fitness);
+      text += label;
+    }
+    render::DrawLabel(canvas, text);
+    const cv::Size panel_size(canvas.rows * 3 / 4, canvas.rows);
+    cv::Mat side = row.pose ? render::SideViewPanel(*row.pose, panel_size, stature_mm_)
+                            : cv::Mat(panel_size, CV_8UC3, cv::Scalar(40, 40, 40));
+    const cv::Mat composed = render::SideBySide(canvas, side);
+    if (!writer_) writer_ = std::make_unique<VideoWriter>(path_, fps_, composed.size());
+    writer_->Write(composed);
+  }
+  void Close() {
+    if (writer_) writer_->Close();
+  }
+
+ private:
+  std::string path_;
+  double fps_;
+  ImageProjection projection_;
+  double stature_mm_;
+  std::unique_ptr<render::SilhouetteRenderer> renderer_;
+  std::unique_ptr<VideoWriter> writer_;
+  cv::Mat mask_;
+};
+
+// The outputs every mode shares: the CSV (flushed per row), overlay, BVH poses.
+struct Outputs {
+  std::unique_ptr<TrackCsvWriter> csv;
+  std::unique_ptr<OverlayWriter> overlay;
+  PoseSequence bvh_poses;  // kept only with --bvh: 432 bytes a frame
+  bool want_bvh = false;
+  long rows = 0, ok = 0, lost = 0, no_person = 0;
+
+  void Add(const TrackRow& row, const cv::Mat* frame) {
+    csv->Write(row);
+    ++rows;
+    ok += row.status == TrackStatus::Ok;
+    lost += row.status == TrackStatus::Lost;
+    no_person += row.status == TrackStatus::NoPerson;
+    if (overlay && frame) overlay->Write(*frame, row);
+    if (want_bvh) bvh_poses.push_back(row.pose ? *row.pose : Pose::Constant(NAN));
+  }
+};
+
+TrackRow RowFrom(long frame, double fps, const TrackerFrame& result) {
+  TrackRow row;
+  row.frame = frame;
+  row.time_s = frame / fps;
+  row.status = result.status;
+  row.pose = result.pose;
+  if (result.pose) row.fitness = result.confidence;
+  return row;
+}
+
+void Report(const TrackArgs& args, const Outputs& outputs, const Timing& timing, double wall_seconds, bool interrupted) {
+  const double fps = outputs.rows / std::max(wall_seconds, 1e-9);
+  char line[512];
+  std::snprintf(line, sizeof line, "%s%ld frames in %.1f s (%.1f fps): %ld ok, %ld lost, %ld no_person -> %s",
+                interrupted ? "interrupted: " : "", outputs.rows, wall_seconds, fps, outputs.ok, outputs.lost,
+                outputs.no_person, args.out.c_str());
+  LogInfo(line);
+  if (outputs.rows == 0) return;
+  const double per_frame_ms = 1000.0 / outputs.rows;
+  std::snprintf(line, sizeof line,
+                "time per frame: decode %.2f ms, segmentation %.2f ms, scoring %.2f ms (%.0f candidates, "
+                "%.0f / s), rest of the tracker %.2f ms, output %.2f ms",
+                timing.decode * per_frame_ms, timing.segment * per_frame_ms, timing.score * per_frame_ms,
+                double(timing.candidates) / outputs.rows, timing.candidates / std::max(timing.score, 1e-9),
+                (timing.track - timing.score) * per_frame_ms, timing.output * per_frame_ms);
+  if (args.timing)
+    std::printf("%s\n", line);
+  else
+    LogVerbose(line);
+}
+
+void Finish(const TrackArgs& args, Outputs& outputs, double fps) {
+  outputs.csv->Close();
+  if (outputs.overlay) outputs.overlay->Close();
+  if (outputs.want_bvh) {
+    bool any = false;
+    for (const Pose& pose : outputs.bvh_poses) any = any || std::isfinite(pose(0, 0));
+    if (any)
+      WriteBvh(args.bvh, outputs.bvh_poses, fps);
+    else
+      LogWarning(args.bvh + " not written: no frame has an estimate");
+  }
+}
+
+HierarchicalModel LoadTrackingModel(const TrackArgs& args) {
+  HierarchicalModel model = LoadModel(args.model);
+  if (model.View() != ModelView::ThreeD) {
+    const std::string view(ModelViewName(model.View()));
+    if (args.landmarks.empty() || args.parallel != view)
+      throw Error(args.model + ": a 2D model (" + view + " view) tracks only 2D landmarks in that view: use --landmarks "
+                  "FILE --parallel " + view);
+  }
+  return model;
+}
+
+int TrackSilhouettes(const TrackArgs& args) {
+  if (args.video.empty() || args.camera.empty())
+    throw Error("silhouette tracking needs --video and --camera (or give --landmarks)");
+  const Camera camera = LoadCamera(args.camera);
+  const HierarchicalModel model = LoadTrackingModel(args);
+  const cv::Size score_size = ParseSize(args.score_size, "--score-size");
+
+  seg::Segmenter segmenter =
+      seg::MakeSegmenter(BackgroundSourceFrom(args.background), args.video, SegmenterOptionsFrom(args.background));
+  const ReadAhead ahead = ReadAheadFirstFrames(args.video, segmenter, camera, args.stature_mm);
+  double stature = args.stature_mm;
+  if (stature <= 0) {
+    const Tracker probe(model, TrackerOptionsFrom(args));
+    stature = StatureFromReadAhead(args.video, ahead.statures, ApparentHeightPerStature(probe));
+    LogInfo("stature estimated from the first frames: " + std::to_string(static_cast<int>(std::lround(stature))) +
+            " mm (give --stature-mm to set it)");
+  }
+  VideoReader video(args.video);
+  if (video.Width() != camera.width || video.Height() != camera.height)
+    throw Error(args.video + ": frames are " + std::to_string(video.Width()) + "x" + std::to_string(video.Height()) +
+                " but " + args.camera + " is calibrated for " + std::to_string(camera.width) + "x" +
+                std::to_string(camera.height));
+  const double fps = args.fps > 0 ? args.fps : (video.Fps() > 0 ? video.Fps() : 30.0);
+
+  render::SilhouetteScorer silhouettes(camera, render::BodyShape{stature}, score_size.width, score_size.height,
+                                       args.threads);
+  Timing timing;
+  TimedScorer scorer(silhouettes, timing);
+  TrackerOptions options = TrackerOptionsFrom(args);
+  options.stature_mm = stature;
+  Tracker tracker(model, options);
+  if (ahead.heading) tracker.SetMotionHeadingHint(*ahead.heading);
+
+  Outputs outputs;
+  outputs.csv = std::make_unique<TrackCsvWriter>(args.out);
+  if (!args.overlay.empty())
+    outputs.overlay = std::make_unique<OverlayWriter>(args.overlay, fps, ImageProjection::Perspective(camera), &camera,
+                                                      stature);
+  outputs.want_bvh = !args.bvh.empty();
+
+  InterruptGuard guard;
+  Progress progress("track", args.max_frames > 0 ? std::min(args.max_frames, video.FrameCountHint())
+                                                 : video.FrameCountHint());
+  const auto start = Clock::now();
+  cv::Mat frame;
+  while (!g_interrupted.load() && (args.max_frames <= 0 || outputs.rows < args.max_frames)) {
+    auto t = Clock::now();
+    if (!video.Read(frame)) break;
+    timing.decode += Seconds(t);
+    const long index = video.FramesRead() - 1;
+
+    t = Clock::now();
+    const seg::SegmentResult& segmented = segmenter.Segment(frame);
+    FrameObservation observation;
+    observation.person = segmented.person.has_value();
+    if (observation.person) {
+      if (const auto cue = seg::EstimateOrigin(*segmented.person, camera, stature)) {
+        observation.origin_mm = cue->origin_mm;
+        if (std::isfinite(cue->apparent_stature_mm)) observation.stature_mm = cue->apparent_stature_mm;
+      }
+      silhouettes.SetForeground(segmented.foreground);
+      observation.cost_scale = std::max(1, cv::countNonZero(silhouettes.ScoringForeground()));
+    }
+    timing.segment += Seconds(t);
+
+    t = Clock::now();
+    const TrackerFrame result = tracker.Step(observation, scorer);
+    timing.track += Seconds(t);
+
+    t = Clock::now();
+    outputs.Add(RowFrom(index, fps, result), &frame);
+    timing.output += Seconds(t);
+    progress.Update(outputs.rows);
+  }
+  const bool interrupted = g_interrupted.load();
+  if (!interrupted && video.EndedEarly())
+    LogWarning(args.video + ": the stream ended at frame " + std::to_string(video.FramesRead()) +
+               ", before the " + std::to_string(video.FrameCountHint()) + " frames its container announces (truncated?)");
+  progress.Finish();
+  const auto t = Clock::now();
+  Finish(args, outputs, fps);
+  timing.output += Seconds(t);
+  Report(args, outputs, timing, Seconds(start), interrupted);
+  return interrupted ? 130 : 0;
+}
+
+ImageProjection LandmarkProjection(const TrackArgs& args, std::optional<Camera>& camera) {
+  if (!args.parallel.empty()) {
+    const auto view = ParallelViewFromName(args.parallel);
+    if (!view) throw Error("--parallel: expected side or front, got '" + args.parallel + "'");
+    if (!(args.px_per_mm > 0)) throw Error("--parallel needs --px-per-mm (the view's scale, pixels per millimetre)");
+    return ImageProjection::Parallel(*view, args.px_per_mm, Eigen::Vector2d(args.origin_px[0], args.origin_px[1]));
+  }
+  if (args.camera.empty()) throw Error("--landmarks needs --camera (perspective) or --parallel side|front");
+  camera = LoadCamera(args.camera);
+  return ImageProjection::Perspective(*camera);
+}
+
+int TrackLandmarkFile(const TrackArgs& args) {
+  std::optional<Camera> camera;
+  const ImageProjection projection = LandmarkProjection(args, camera);
+  const HierarchicalModel model = LoadTrackingModel(args);
+  if (args.stature_mm <= 0 && !projection.IsParallel())
+    throw Error("--landmarks with a perspective camera needs --stature-mm");
+  const std::vector<LandmarkRow> rows = ReadLandmarksCsv(args.landmarks);
+  if (rows.empty()) throw Error(args.landmarks + ": no landmark rows");
+  std::unique_ptr<VideoReader> video;
+  if (!args.video.empty()) video = std::make_unique<VideoReader>(args.video);
+  const double fps = args.fps > 0 ? args.fps : (video && video->Fps() > 0 ? video->Fps() : 30.0);
+
+  LandmarkScorer landmarks(projection);
+  Timing timing;
+  TimedScorer scorer(landmarks, timing);
+  Tracker tracker(model, TrackerOptionsFrom(args));
+  {  // The walking direction from the first rows' origin cues (the file is read already).
+    std::deque<Eigen::Vector2d> track;
+    for (size_t i = 0; i < rows.size() && i < 30; ++i)
+      if (const auto origin = OriginFromLandmarks(rows[i].uv, projection, tracker.StatureMm()))
+        track.push_back(origin->head<2>());
+    if (const auto heading = HeadingFromTrack(track, 250)) tracker.SetMotionHeadingHint(*heading, !projection.IsParallel());
+  }
+  Outputs outputs;
+  outputs.csv = std::make_unique<TrackCsvWriter>(args.out);
+  outputs.want_bvh = !args.bvh.empty();
+  const double overlay_stature = args.stature_mm > 0 ? args.stature_mm : tracker.ModelStatureMm();
+  if (!args.overlay.empty())
+    outputs.overlay = std::make_unique<OverlayWriter>(args.overlay, fps, projection, camera ? &*camera : nullptr,
+                                                      overlay_stature);
+  // Without a video the overlay is drawn on a plain canvas of the camera's size (or 640x480).
+  const cv::Size canvas_size = camera ? cv::Size(camera->width, camera->height) : cv::Size(640, 480);
+  cv::Mat canvas(canvas_size, CV_8UC3, cv::Scalar(30, 30, 30)), frame;
+
+  InterruptGuard guard;
+  Progress progress("track", static_cast<long>(rows.size()));
+  const auto start = Clock::now();
+  for (const LandmarkRow& row : rows) {
+    if (g_interrupted.load() || (args.max_frames > 0 && outputs.rows >= args.max_frames)) break;
+    const cv::Mat* background = &canvas;
+    if (video && outputs.overlay) {
+      // The video frame of this landmark row (rows may skip frames).
+      while (video->FramesRead() <= row.frame && video->Read(frame)) {
+      }
+      if (video->FramesRead() == row.frame + 1) background = &frame;
+    }
+    auto t = Clock::now();
+    landmarks.SetLandmarks(row.uv);
+    FrameObservation observation = LandmarkObservation(landmarks, row.uv, tracker.StatureMm());
+    if (projection.IsParallel() && observation.person) {
+      // Stature in a parallel view: the landmarks' height in mm over the model's ratio.
+      observation.stature_mm = landmarks.FigureHeightPx() / projection.PxPerMm() / tracker.LandmarkHeightPerStature();
+    }
+    const TrackerFrame result = tracker.Step(observation, scorer);
+    timing.track += Seconds(t);
+    t = Clock::now();
+    outputs.Add(RowFrom(row.frame, fps, result), background);
+    timing.output += Seconds(t);
+    progress.Update(outputs.rows);
+  }
+  const bool interrupted = g_interrupted.load();
+  progress.Finish();
+  Finish(args, outputs, fps);
+  Report(args, outputs, timing, Seconds(start), interrupted);
+  return interrupted ? 130 : 0;
+}
+
+int RunTrack(const TrackArgs& args) {
+  if (args.particles < 2) throw Error("--particles: expected at least 2, got " + std::to_string(args.particles));
+  if (args.origin_px.size() != 2) throw Error("--origin-px: expected two numbers U,V");
+  return args.landmarks.empty() ? TrackSilhouettes(args) : TrackLandmarkFile(args);
+}
+
+}  // namespace
+
+Command RegisterTrack(CLI::App& app) {
+  auto args = std::make_shared<TrackArgs>();
+  CLI::App* cli = app.add_subcommand(
+      "track", "Track a walking person in 3D from one calibrated camera: silhouettes (background subtraction) or 2D "
+               "landmarks, condensation with the model's HMM and hierarchical refinement; writes track.csv row by row");
+  cli->add_option("--video", args->video, "Input video (streamed)")->check(CLI::ExistingFile);
+  cli->add_option("--camera", args->camera, "camera.yml (hdtrack calibrate, or synth --camera-out)")
+      ->check(CLI::ExistingFile);
+  cli->add_option("--model", args->model, "model.hdm (hdtrack train)")->required()->check(CLI::ExistingFile);
+  AddBackgroundOptions(cli, args->background);
+  cli->add_option("--stature-mm", args->stature_mm, "The person's stature (default: estimated from the first frames)")
+      ->check(CLI::Range(1000.0, 2300.0));
+  cli->add_option("--particles", args->particles, "Samples per frame in the root eigenspace (paper: about 250)")
+      ->capture_default_str();
+  cli->add_option("--levels", args->levels, "all: root then part refinement; root: the root eigenspace only")
+      ->check(CLI::IsMember({"all", "root"}))
+      ->capture_default_str();
+  cli->add_option("--seed", args->seed, "Random seed (the same seed gives the same track)")->capture_default_str();
+  cli->add_option("--part-samples", args->part_samples, "Samples per body part in each refinement pass")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cli->add_option("--refine-passes", args->refine_passes, "Refinement passes over the parts (paper: 1)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cli->add_option("--score-size", args->score_size, "Resolution silhouettes are compared at")->capture_default_str();
+  cli->add_option("--threads", args->threads, "Scoring threads (one OSMesa context each)")->capture_default_str();
+  cli->add_option("--landmarks", args->landmarks, "Track 2D landmarks (frame,<joint>_u,<joint>_v,...) instead of "
+                                                  "silhouettes; --video is then optional (overlay background)")
+      ->check(CLI::ExistingFile);
+  cli->add_option("--parallel", args->parallel, "With --landmarks: a parallel side|front view instead of the camera")
+      ->check(CLI::IsMember({"side", "front"}));
+  cli->add_option("--px-per-mm", args->px_per_mm, "With --parallel: the view's scale");
+  cli->add_option("--origin-px", args->origin_px, "With --parallel: pixel of the world origin, U V")
+      ->expected(2)
+      ->delimiter(',');
+  cli->add_option("--fps", args->fps, "Frame rate for time_s and the outputs (default: the video's, else 30)");
+  cli->add_option("--max-frames", args->max_frames, "Stop after this many frames (0 = all)");
+  cli->add_option("--out", args->out, "track.csv (SPEC section 4), flushed row by row")->required();
+  cli->add_option("--overlay", args->overlay, "Overlay video: fitted figure and skeleton, side view beside it");
+  cli->add_option("--bvh", args->bvh, "BVH export of the tracked motion (loads in Blender)");
+  cli->add_option("--tune", args->tune, "Other tracker settings, KEY=VALUE (core/tracker.h), repeatable");
+  cli->add_flag("--timing", args->timing, "Print where the time goes (also with --verbose)");
+  return {cli, [args] { return RunTrack(*args); }};
+}
+
+}  // namespace hdtrack::app

@@ -1,0 +1,158 @@
+// hdtrack track through the binary: 2D-landmark mode (no renderer needed), the
+// same seed giving the same bytes, and a run stopped by SIGINT keeping its rows.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "hdtrack/core/gait.h"
+#include "hdtrack/core/hierarchical_model.h"
+#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/projection.h"
+#include "hdtrack/core/track_csv.h"
+#include "test_support.h"
+
+namespace hdtrack {
+namespace {
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A model of procedural walkers saved to `path`.
+void SaveProceduralModel(const std::string& path) {
+  std::vector<TrainingClip> clips;
+  for (int person = 0; person < 5; ++person)
+    clips.push_back({"walker " + std::to_string(person), NormalisePoses(SynthesizeWalk(RandomGait(200 + person), 70, 30))});
+  ModelOptions options;
+  options.clusters = 10;
+  SaveModel(HierarchicalModel::Train(clips, options), path);
+}
+
+// Parallel side view landmarks and truth of a procedural walker; returns px per mm.
+double WriteSideLandmarks(const PoseSequence& walk, const std::string& landmarks_path, const std::string& truth_path) {
+  const double px_per_mm = 0.1;
+  const ImageProjection side = ImageProjection::Parallel(ParallelView::Side, px_per_mm, {100, 400});
+  LandmarksCsvWriter landmarks(landmarks_path);
+  TrackCsvWriter truth(truth_path);
+  for (long f = 0; f < static_cast<long>(walk.size()); ++f) {
+    LandmarkRow row;
+    row.frame = f;
+    side.ProjectPose(walk[f], row.uv);
+    landmarks.Write(row);
+    truth.Write({f, f / 30.0, TrackStatus::Ok, 1.0, walk[f]});
+  }
+  landmarks.Close();
+  truth.Close();
+  return px_per_mm;
+}
+
+class TrackCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    SaveProceduralModel(dir_ / "model.hdm");
+    gait_ = RandomGait(42);
+    walk_ = SynthesizeWalk(gait_, 60, 30);
+    px_per_mm_ = WriteSideLandmarks(walk_, dir_ / "lm.csv", dir_ / "truth.csv");
+  }
+  std::string LandmarkArgs(const std::string& out, int particles = 100) const {
+    return "track --model " + (dir_ / "model.hdm") + " --landmarks " + (dir_ / "lm.csv") +
+           " --parallel side --px-per-mm " + std::to_string(px_per_mm_) + " --origin-px 100,400 --stature-mm " +
+           std::to_string(gait_.stature_mm) + " --particles " + std::to_string(particles) + " --out " + out;
+  }
+  test::TempDir dir_;
+  GaitParams gait_;
+  PoseSequence walk_;
+  double px_per_mm_ = 0;
+};
+
+TEST_F(TrackCommand, LandmarkModeTracksAndEvalReportsTheError) {
+  const std::string out = dir_ / "track.csv";
+  ASSERT_EQ(test::RunHdtrack(LandmarkArgs(out) + " --bvh " + (dir_ / "track.bvh"), dir_ / "log"), 0)
+      << ReadAll(dir_ / "log");
+  const auto rows = ReadTrackCsv(out);
+  ASSERT_EQ(rows.size(), walk_.size());
+  for (const TrackRow& row : rows) EXPECT_EQ(row.status, TrackStatus::Ok) << row.frame;
+  EXPECT_FALSE(std::filesystem::exists(PartialPath(out)));
+  // The BVH export loads back with one frame per row.
+  EXPECT_EQ(LoadBvhClip(dir_ / "track.bvh").poses.size(), walk_.size());
+
+  ASSERT_EQ(test::RunHdtrack("eval --truth " + (dir_ / "truth.csv") + " --estimate " + out +
+                                 " --parallel side --figure-px 160 --json",
+                             dir_ / "eval.json"),
+            0);
+  const std::string json = ReadAll(dir_ / "eval.json");
+  const auto at = json.find("\"percent_of_figure_height\"");
+  ASSERT_NE(at, std::string::npos) << json;
+  const double percent = std::stod(json.substr(json.find(':', at) + 1));
+  EXPECT_LT(percent, 2.5);
+}
+
+TEST_F(TrackCommand, SameSeedGivesAnIdenticalCsv) {
+  ASSERT_EQ(test::RunHdtrack(LandmarkArgs(dir_ / "a.csv", 60) + " --seed 3"), 0);
+  ASSERT_EQ(test::RunHdtrack(LandmarkArgs(dir_ / "b.csv", 60) + " --seed 3"), 0);
+  ASSERT_EQ(test::RunHdtrack(LandmarkArgs(dir_ / "c.csv", 60) + " --seed 4"), 0);
+  EXPECT_EQ(ReadAll(dir_ / "a.csv"), ReadAll(dir_ / "b.csv"));
+  EXPECT_NE(ReadAll(dir_ / "a.csv"), ReadAll(dir_ / "c.csv"));
+}
+
+TEST_F(TrackCommand, SigintMidwayKeepsAParseableRowForEveryFinishedFrame) {
+  // A long landmark file (the walk repeated) so the run is still going when interrupted.
+  const PoseSequence long_walk = SynthesizeWalk(gait_, 6000, 30);
+  WriteSideLandmarks(long_walk, dir_ / "lm.csv", dir_ / "truth.csv");
+  const std::string out = dir_ / "track.csv";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string command = std::string(HDTRACK_BINARY) + " " + LandmarkArgs(out, 250) + " > " +
+                                (dir_ / "log") + " 2>&1";
+    execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until some rows are on disk, then interrupt.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (std::filesystem::exists(PartialPath(out)) && std::filesystem::file_size(PartialPath(out)) > 20000) break;
+  }
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << ReadAll(dir_ / "log");
+  EXPECT_EQ(WEXITSTATUS(status), 130) << ReadAll(dir_ / "log");
+  EXPECT_NE(ReadAll(dir_ / "log").find("interrupted"), std::string::npos) << ReadAll(dir_ / "log");
+  // Every finished frame, in order, under the final name.
+  const auto rows = ReadTrackCsv(out);
+  ASSERT_GT(rows.size(), 10u);
+  EXPECT_LT(rows.size(), long_walk.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].frame, static_cast<long>(i));
+    EXPECT_TRUE(rows[i].pose.has_value());
+  }
+  EXPECT_FALSE(std::filesystem::exists(PartialPath(out)));
+}
+
+TEST_F(TrackCommand, BadInputIsAnErrorNamingTheProblem) {
+  EXPECT_EQ(test::RunHdtrack("track --model " + (dir_ / "model.hdm") + " --landmarks " + (dir_ / "lm.csv") +
+                                 " --parallel side --out " + (dir_ / "x.csv"),
+                             dir_ / "log"),
+            1);
+  EXPECT_NE(ReadAll(dir_ / "log").find("--px-per-mm"), std::string::npos) << ReadAll(dir_ / "log");
+  std::ofstream(dir_ / "bad.hdm") << "not a model";
+  EXPECT_EQ(test::RunHdtrack("track --model " + (dir_ / "bad.hdm") + " --landmarks " + (dir_ / "lm.csv") +
+                                 " --parallel side --px-per-mm 0.1 --out " + (dir_ / "x.csv"),
+                             dir_ / "log"),
+            1);
+  EXPECT_NE(ReadAll(dir_ / "log").find("bad.hdm"), std::string::npos) << ReadAll(dir_ / "log");
+}
+
+}  // namespace
+}  // namespace hdtrack
