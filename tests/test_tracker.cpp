@@ -216,7 +216,7 @@ TEST_F(ProceduralWalkers, HeadingFollowsTheWalkingDirectionInPerspective) {
       ++counted;
     }
   }
-  // Measured 9.2 degrees (5.6 without the recovery samples' HMM prior, which slows
+  // Measured 9.2 degrees (under 8 without the recovery samples' HMM prior, which slows
   // the correction of a wrong start but keeps silhouettes from swapping legs).
   EXPECT_LT(heading_error / counted, 11 * M_PI / 180) << heading_error / counted * 180 / M_PI << " degrees";
   EXPECT_TRUE(tracker.MotionHeading());
