@@ -11,6 +11,7 @@ add_executable(hdtrack
   cmd_synth.cpp
   background_options.cpp
   cmd_calibrate.cpp
+  cmd_demo.cpp
 )
 target_link_libraries(hdtrack PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

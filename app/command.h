@@ -21,5 +21,6 @@ Command RegisterModelEval(CLI::App& app);
 Command RegisterSegment(CLI::App& app);
 Command RegisterSynth(CLI::App& app);
 Command RegisterCalibrate(CLI::App& app);
+Command RegisterDemo(CLI::App& app);
 
 }  // namespace hdtrack::app

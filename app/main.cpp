@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
       app::RegisterSegment(app),
       app::RegisterSynth(app),
       app::RegisterCalibrate(app),
+      app::RegisterDemo(app),
   };
 
   try {
