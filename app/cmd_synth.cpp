@@ -9,6 +9,7 @@
 // Same --seed, same frames: the procedural background, the surface texture and the
 // per-frame sensor noise (Gaussian, SIGMA grey levels, seeded by seed and frame) all
 // derive from it.
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -26,6 +27,7 @@
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/log.h"
 #include "hdtrack/core/mocap.h"
+#include "hdtrack/core/projection.h"
 #include "hdtrack/core/track_csv.h"
 #include "hdtrack/core/video.h"
 #include "hdtrack/render/shaded.h"
@@ -39,11 +41,13 @@ namespace fs = std::filesystem;
 
 struct SynthArgs {
   std::string mocap, mapping, camera, view, size = "640x480", background, out, truth, landmarks2d, masks, png_frames,
-      camera_out, background_out;
+      camera_out, background_out, landmarks_parallel;
+  std::vector<double> origin_px = {100, 400};
+  double px_per_mm = 0.1;
   double fps = 30, stature_mm = 0, noise = 0, texture = 0.15, mocap_scale = 0, shadow_darkness = 0.5;
   bool shadow = false;
   unsigned seed = 1;
-  int frames = 0, antialias = 2;
+  int frames = 0, skip_frames = 0, antialias = 2;
 };
 
 std::string FrameName(long frame) {
@@ -190,6 +194,19 @@ void AddNoise(cv::Mat& frame, double sigma, unsigned seed, long index, cv::Mat& 
   sum.convertTo(frame, CV_8UC3);
 }
 
+// Turns the motion about the vertical through the first pelvis so that it walks along
+// +x: the direction of the pelvis displacement from the first to the last frame (the
+// middle frame's heading when the pelvis moves less than 300 mm).
+void TurnToWalkAlongX(PoseSequence& poses) {
+  const Eigen::Vector3d first = poses.front().col(J(Joint::Pelvis));
+  const Eigen::Vector2d travel = (poses.back().col(J(Joint::Pelvis)) - first).head<2>();
+  const double heading =
+      travel.norm() > 300 ? std::atan2(travel.y(), travel.x()) : PoseHeading(poses[poses.size() / 2]);
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(-heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d pivot(first.x(), first.y(), 0);
+  for (Pose& pose : poses) pose = (turn * (pose.colwise() - pivot)).colwise() + pivot;
+}
+
 int RunSynth(const SynthArgs& args) {
   MocapOptions mocap_options;
   mocap_options.mm_per_unit = args.mocap_scale;
@@ -197,6 +214,12 @@ int RunSynth(const SynthArgs& args) {
   mocap_options.target_fps = args.fps;
   MocapClip clip = LoadBvhClip(args.mocap, mocap_options);
   if (clip.poses.empty()) throw Error(args.mocap + ": no frames");
+  if (args.skip_frames > 0) {
+    if (static_cast<size_t>(args.skip_frames) >= clip.poses.size())
+      throw Error("--skip-frames " + std::to_string(args.skip_frames) + ": " + args.mocap + " has only " +
+                  std::to_string(clip.poses.size()) + " frames at " + std::to_string(static_cast<int>(args.fps)) + " fps");
+    clip.poses.erase(clip.poses.begin(), clip.poses.begin() + args.skip_frames);
+  }
   if (args.frames > 0 && static_cast<size_t>(args.frames) < clip.poses.size()) clip.poses.resize(args.frames);
 
   double stature = clip.stature_mm;
@@ -208,6 +231,15 @@ int RunSynth(const SynthArgs& args) {
     const double scale = args.stature_mm / clip.stature_mm;
     for (Pose& pose : clip.poses) pose *= scale;
     stature = args.stature_mm;
+  }
+  std::optional<ImageProjection> parallel_landmarks;
+  if (!args.landmarks_parallel.empty()) {
+    const auto view = ParallelViewFromName(args.landmarks_parallel);
+    if (!view) throw Error("--landmarks-parallel: expected side or front, got '" + args.landmarks_parallel + "'");
+    if (args.landmarks2d.empty()) throw Error("--landmarks-parallel needs --landmarks2d FILE");
+    if (args.origin_px.size() != 2) throw Error("--origin-px: expected two numbers U,V");
+    parallel_landmarks = ImageProjection::Parallel(*view, args.px_per_mm, {args.origin_px[0], args.origin_px[1]});
+    TurnToWalkAlongX(clip.poses);
   }
 
   Camera camera;
@@ -284,7 +316,10 @@ int RunSynth(const SynthArgs& args) {
     if (landmarks) {
       LandmarkRow lm;
       lm.frame = index;
-      for (int j = 0; j < kNumJoints; ++j) lm.uv.col(j) = camera.Project(pose.col(j));
+      if (parallel_landmarks)
+        parallel_landmarks->ProjectPose(pose, lm.uv);
+      else
+        for (int j = 0; j < kNumJoints; ++j) lm.uv.col(j) = camera.Project(pose.col(j));
       landmarks->Write(lm);
     }
     progress.Update(index + 1);
@@ -322,6 +357,8 @@ Command RegisterSynth(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1.0, 240.0));
   cli->add_option("--frames", args->frames, "Render only the first N frames (0 = all)")->check(CLI::NonNegativeNumber);
+  cli->add_option("--skip-frames", args->skip_frames, "Start N frames into the motion (after resampling to --fps)")
+      ->check(CLI::NonNegativeNumber);
   cli->add_option("--stature-mm", args->stature_mm, "Scale the motion uniformly to this stature");
   cli->add_option("--background", args->background,
                   "Empty scene: an image, a video, or a colour (#RRGGBB, R,G,B, or a name); default procedural");
@@ -342,6 +379,17 @@ Command RegisterSynth(CLI::App& app) {
   cli->add_option("--out", args->out, "Output video (.mp4; .avi for MJPG)")->required();
   cli->add_option("--truth", args->truth, "Truth CSV (SPEC section 4 columns)")->required();
   cli->add_option("--landmarks2d", args->landmarks2d, "2D landmarks CSV (pixels)");
+  cli->add_option("--landmarks-parallel", args->landmarks_parallel,
+                  "Write --landmarks2d in a parallel side|front view (paper section 4.1) instead of the camera's; "
+                  "the motion is first turned to walk along +x (truth and video too)")
+      ->check(CLI::IsMember({"side", "front"}));
+  cli->add_option("--px-per-mm", args->px_per_mm, "With --landmarks-parallel: the view's scale")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cli->add_option("--origin-px", args->origin_px, "With --landmarks-parallel: pixel of the world origin, U,V")
+      ->expected(2)
+      ->delimiter(',')
+      ->capture_default_str();
   cli->add_option("--masks", args->masks, "Folder for per-frame masks 000000.png, ... (255 = person)");
   cli->add_option("--png-frames", args->png_frames, "Folder for the frames as lossless PNGs as well");
   cli->add_option("--camera-out", args->camera_out, "Write the camera used (camera.yml)");

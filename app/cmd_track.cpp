@@ -64,6 +64,7 @@ struct TrackArgs {
   std::uint64_t seed = 1;
   int part_samples = 40;
   int refine_passes = 2;
+  int polish = -1;  // pattern-search iterations; -1: 3 for silhouettes, 20 for landmarks (cheap to weigh)
   std::string score_size = "160x120";
   int threads = 2;
   double px_per_mm = 0;
@@ -110,6 +111,8 @@ void ApplyTuning(const std::vector<std::string>& settings, TrackerOptions& optio
     else if (key == "lost_confidence") options.lost_confidence = value;
     else if (key == "lost_frames_to_restart") options.lost_frames_to_restart = as_int();
     else if (key == "recovery_prior_floor") options.recovery_prior_floor = value;
+    else if (key == "polish_iterations") options.polish_iterations = as_int();
+    else if (key == "polish_step") options.polish_step = value;
     else if (key == "mode_estimate") options.mode_estimate = value != 0;
     else throw Error("--tune: unknown setting '" + key + "' (see core/tracker.h TrackerOptions)");
   }
@@ -155,6 +158,7 @@ TrackerOptions TrackerOptionsFrom(const TrackArgs& args) {
   options.seed = args.seed;
   options.part_samples = args.part_samples;
   options.refine_passes = args.refine_passes;
+  options.polish_iterations = args.polish >= 0 ? args.polish : (args.landmarks.empty() ? 3 : 20);
   options.stature_mm = args.stature_mm;
   ApplyTuning(args.tune, options);
   return options;
@@ -533,6 +537,10 @@ Command RegisterTrack(CLI::App& app) {
   cli->add_option("--refine-passes", args->refine_passes, "Refinement passes over the parts (paper: 1)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  cli->add_option("--polish", args->polish,
+                  "Pattern-search iterations on the placement and each part after the refinement (default 3 for "
+                  "silhouettes, 20 for landmarks)")
+      ->check(CLI::Range(0, 100));
   cli->add_option("--score-size", args->score_size, "Resolution silhouettes are compared at")->capture_default_str();
   cli->add_option("--threads", args->threads, "Scoring threads (one OSMesa context each)")->capture_default_str();
   cli->add_option("--landmarks", args->landmarks, "Track 2D landmarks (frame,<joint>_u,<joint>_v,...) instead of "

@@ -41,6 +41,7 @@ target_link_libraries(test_render PRIVATE hdtrack_render)
 hdtrack_add_test_suite(test_app
   test_cmd_eval.cpp
   test_cmd_track.cpp
+  test_cmd_track_video.cpp
   test_cmd_train.cpp
   test_cmd_synth.cpp
 )

@@ -90,9 +90,12 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
   next_headings_.resize(n_);
   prior_ = Eigen::VectorXd::Ones(n_);
   next_prior_ = Eigen::VectorXd::Ones(n_);
-  const int batch = std::max({n_, options.part_samples + 1, options.placement_samples + 1});
-  placement_offsets_.resize(3, options.placement_samples + 1);
-  placement_headings_.resize(options.placement_samples + 1);
+  int max_part_dims = 0;
+  for (int node = 1; node < model.NodeCount(); ++node) max_part_dims = std::max(max_part_dims, model.Node(node).Dims());
+  const int batch = std::max({n_, options.part_samples + 1, options.placement_samples + 1, 2 * max_part_dims + 1,
+                              kPlacementPolishCandidates});
+  placement_offsets_.resize(3, std::max(options.placement_samples + 1, kPlacementPolishCandidates));
+  placement_headings_.resize(std::max(options.placement_samples + 1, kPlacementPolishCandidates));
   costs_.resize(batch);
   fitness_.resize(batch);
   estimate_weights_.resize(n_);
@@ -116,7 +119,7 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
   part_coords_.resize(HierarchicalModel::kNodeCount);
   for (int node = 1; node < model.NodeCount(); ++node) {
     const ModelNode& part = model.Node(node);
-    part_coords_[node].resize(part.Dims(), options.part_samples + 1);
+    part_coords_[node].resize(part.Dims(), std::max(options.part_samples + 1, 2 * part.Dims() + 1));
   }
 }
 
@@ -469,6 +472,86 @@ void Tracker::RefinePart(int node_index, PoseScorer& scorer, int pass) {
   node.ReconstructIntoPose(sample_, estimate_model_);
 }
 
+// Beyond the paper: a deterministic pattern search from the refined estimate in
+// the part's eigenspace. The centre r and its 2 d neighbours r +- h_k e_k, with
+// h_k = polish_step * sqrt(lambda_k) (the training spread along eigen axis k),
+// are weighed in one batch; the best neighbour becomes the centre, or, when the
+// centre is best, every step halves. The cluster samples find the right basin;
+// this finds its bottom, which a fitness-weighted mean of a few samples misses.
+void Tracker::PolishPart(int node_index, PoseScorer& scorer) {
+  const ModelNode& node = model_.Node(node_index);
+  const int dims = node.Dims(), count = 2 * dims + 1;
+  Eigen::MatrixXd& samples = part_coords_[node_index];
+  auto centre = samples.col(0);
+  node.ProjectPose(estimate_model_, centre);
+  ModelVector steps = options_.polish_step * node.Space().Eigenvalues().cwiseMax(0).cwiseSqrt();  // no heap
+  for (int iteration = 0; iteration < options_.polish_iterations; ++iteration) {
+    for (int k = 0; k < dims; ++k) {
+      samples.col(1 + 2 * k) = centre;
+      samples(k, 1 + 2 * k) += steps[k];
+      samples.col(2 + 2 * k) = centre;
+      samples(k, 2 + 2 * k) -= steps[k];
+    }
+    for (int s = 0; s < count; ++s) {
+      scratch_pose_ = estimate_model_;
+      node.ReconstructIntoPose(samples.col(s), scratch_pose_);
+      ModelPoseToWorld(scratch_pose_, estimate_offset_, estimate_heading_, candidates_[s]);
+    }
+    scorer.Score(std::span<const Pose>(candidates_.data(), count), std::span<double>(costs_.data(), count));
+    info_.scored += count;
+    int best = 0;
+    for (int s = 1; s < count; ++s)
+      if (costs_[s] < costs_[best]) best = s;
+    if (best == 0)
+      steps *= 0.5;
+    else
+      centre = samples.col(best);
+  }
+  node.ReconstructIntoPose(centre, estimate_model_);
+}
+
+// The same pattern search over the placement: offset x, y, z and the heading.
+void Tracker::PolishPlacement(PoseScorer& scorer) {
+  const bool heading_moves = HeadingIsEstimated();
+  Eigen::Vector4d steps(options_.offset_sigma_mm, options_.offset_sigma_mm, options_.height_sigma_mm,
+                        heading_moves ? options_.heading_sigma_rad : 0.0);
+  auto& offsets = placement_offsets_;
+  auto& headings = placement_headings_;
+  for (int iteration = 0; iteration < options_.polish_iterations; ++iteration) {
+    for (int s = 0; s < kPlacementPolishCandidates; ++s) {
+      offsets.col(s) = estimate_offset_;
+      headings[s] = estimate_heading_;
+      if (s == 0) continue;
+      const int axis = (s - 1) / 2;
+      const double step = (s % 2 == 1 ? 1.0 : -1.0) * steps[axis];
+      if (axis < 3)
+        offsets(axis, s) += step;
+      else
+        headings[s] = WrapAngle(headings[s] + step);
+      ModelPoseToWorld(estimate_model_, offsets.col(s), headings[s], candidates_[s]);
+    }
+    ModelPoseToWorld(estimate_model_, offsets.col(0), headings[0], candidates_[0]);
+    scorer.Score(std::span<const Pose>(candidates_.data(), kPlacementPolishCandidates),
+                 std::span<double>(costs_.data(), kPlacementPolishCandidates));
+    info_.scored += kPlacementPolishCandidates;
+    int best = 0;
+    for (int s = 1; s < kPlacementPolishCandidates; ++s)
+      if (costs_[s] < costs_[best]) best = s;
+    if (best == 0) {
+      steps *= 0.5;
+    } else {
+      estimate_offset_ = offsets.col(best);
+      estimate_heading_ = headings[best];
+    }
+  }
+}
+
+void Tracker::Polish(PoseScorer& scorer) {
+  PolishPlacement(scorer);
+  if (options_.levels == TrackLevels::All)
+    for (int node = 1; node < model_.NodeCount(); ++node) PolishPart(node, scorer);
+}
+
 void Tracker::RefinePlacement(PoseScorer& scorer) {
   const int count = options_.placement_samples + 1;
   auto& offsets = placement_offsets_;
@@ -545,13 +628,14 @@ TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scor
   if (options_.levels == TrackLevels::All)
     for (int pass = 0; pass < options_.refine_passes; ++pass)
       for (int node = 1; node < model_.NodeCount(); ++node) RefinePart(node, scorer, pass);
+  if (options_.polish_iterations > 0) Polish(scorer);
 
+  const double scale = observation.cost_scale > 0 ? observation.cost_scale : 1.0;
   Pose& world = candidates_[0];
   ModelPoseToWorld(estimate_model_, estimate_offset_, estimate_heading_, world);
   scorer.Score(std::span<const Pose>(candidates_.data(), 1), std::span<double>(costs_.data(), 1));
   info_.scored += 1;
   info_.estimate_cost = costs_[0];
-  const double scale = observation.cost_scale > 0 ? observation.cost_scale : 1.0;
   out.confidence = std::clamp(1.0 - info_.estimate_cost / scale, 0.0, 1.0);
   if (!std::isfinite(out.confidence)) out.confidence = 0;
   out.pose = world;

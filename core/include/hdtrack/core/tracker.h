@@ -127,6 +127,11 @@ struct TrackerOptions {
   // Placement refinement (beyond the paper): before the parts, samples of the
   // offset and heading around the estimate, weighed, fitness-weighted mean.
   int placement_samples = 30;          // 0 disables
+  // Polish (beyond the paper): after the refinement, pattern-search iterations on
+  // the placement and then on each part in its eigenspace (0 disables); the first
+  // step is polish_step x the eigenspace's spread along each axis.
+  int polish_iterations = 3;
+  double polish_step = 0.5;
   // Stature (beyond the paper).
   double stature_mm = 0;               // 0: estimated from the observations
   int stature_frames = 10;
@@ -198,6 +203,10 @@ class Tracker {
   void UpdateVelocity();
   void RefinePart(int node_index, PoseScorer& scorer, int pass);
   void RefinePlacement(PoseScorer& scorer);
+  void PolishPart(int node_index, PoseScorer& scorer);
+  void PolishPlacement(PoseScorer& scorer);
+  void Polish(PoseScorer& scorer);
+  static constexpr int kPlacementPolishCandidates = 9;  // centre and +- along x, y, z, heading
 
   const HierarchicalModel& model_;
   TrackerOptions options_;

@@ -1,0 +1,153 @@
+// hdtrack track in silhouette mode through the binary, on a synth video of a walk
+// the model never saw: the model is trained on Bandai Namco dataset-2 walks, the
+// video shows a dataset-1 walk in a style it never saw (happy).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "hdtrack/core/hierarchical_model.h"
+#include "hdtrack/core/metrics.h"
+#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/video.h"
+#include "test_support.h"
+
+namespace hdtrack {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class TrackVideo : public ::testing::Test {
+ protected:
+  static constexpr const char* kDataset2 = "mocap/bandai-namco/dataset-2";
+  static constexpr const char* kHeldOut = "mocap/bandai-namco/dataset-1/dataset-1_walk_happy_001.bvh";
+
+  static void SetUpTestSuite() {
+    const fs::path data = test::SharedData();
+    if (!fs::exists(data / kDataset2) || !fs::exists(data / kHeldOut)) return;
+    dir_ = new test::TempDir;
+    std::string train = "-q train --out " + (*dir_ / "model.hdm") + " --mocap";
+    for (const char* style : {"normal", "active", "feminine", "masculine", "youthful"})
+      for (const char* take : {"001", "002"})
+        train += " " + (data / kDataset2 / ("dataset-2_walk_" + std::string(style) + "_" + take + ".bvh")).string();
+    ASSERT_EQ(test::RunHdtrack(train, *dir_ / "train.log"), 0) << ReadAll(*dir_ / "train.log");
+    // 45 degrees between side and front, 2 s of the walk: the figure about 290 px tall.
+    ASSERT_EQ(test::RunHdtrack("-q synth --mocap " + (data / kHeldOut).string() +
+                                   " --view oblique:45 --size 640x480 --skip-frames 30 --frames 60 --noise 2 --out " +
+                                   (*dir_ / "video.mp4") + " --truth " + (*dir_ / "truth.csv") + " --camera-out " +
+                                   (*dir_ / "camera.yml") + " --background-out " + (*dir_ / "background.png"),
+                               *dir_ / "synth.log"),
+              0)
+        << ReadAll(*dir_ / "synth.log");
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  void SetUp() override {
+    HDTRACK_REQUIRE_DATA(kDataset2);
+    HDTRACK_REQUIRE_DATA(kHeldOut);
+    ASSERT_NE(dir_, nullptr);
+  }
+  static std::string TrackArgs(const std::string& video, const std::string& out) {
+    return "-q track --video " + video + " --camera " + (*dir_ / "camera.yml") + " --model " + (*dir_ / "model.hdm") +
+           " --background " + (*dir_ / "background.png") + " --out " + out;
+  }
+  static test::TempDir* dir_;
+};
+test::TempDir* TrackVideo::dir_ = nullptr;
+
+// The model's mean pose, scaled to the tracked figure's height and turned to its
+// heading, at the tracked pelvis: what "tracking" without the observation gives.
+std::vector<TrackRow> MeanPoseTrack(const HierarchicalModel& model, std::vector<TrackRow> rows) {
+  const Pose mean = model.MeanPose();
+  const double mean_height = mean.row(2).maxCoeff() - mean.row(2).minCoeff();
+  for (TrackRow& row : rows) {
+    if (!row.pose) continue;
+    const double height = row.pose->row(2).maxCoeff() - row.pose->row(2).minCoeff();
+    row.pose = PlacePose(mean * (height / mean_height), row.pose->col(J(Joint::Pelvis)), PoseHeading(*row.pose));
+  }
+  return rows;
+}
+
+TEST_F(TrackVideo, HeldOutWalkBelowTheBoundWhichTheMeanPoseMisses) {
+  const std::string out = *dir_ / "track.csv";
+  ASSERT_EQ(test::RunHdtrack(TrackArgs(*dir_ / "video.mp4", out), *dir_ / "track.log"), 0) << ReadAll(*dir_ / "track.log");
+  const std::vector<TrackRow> truth = ReadTrackCsv(*dir_ / "truth.csv"), estimate = ReadTrackCsv(out);
+  ASSERT_EQ(estimate.size(), truth.size());
+  const Evaluation tracked = Evaluate(truth, estimate, nullptr);
+  EXPECT_GE(tracked.tracked_percent, 98);
+  // Bound: this walk measured BOUND_MEASURED mm (scripts/track_accuracy.sh over 17 unseen
+  // segments: mean BOUND_MEAN mm); the mean pose gives MEAN_POSE_MEASURED mm.
+  constexpr double kBoundMm = 70;
+  std::printf("held-out walk, pelvis-aligned MPJPE: tracked %.1f mm\n", tracked.mpjpe_aligned_mm.mean);
+  EXPECT_LT(tracked.mpjpe_aligned_mm.mean, kBoundMm);
+
+  const Evaluation mean_pose = Evaluate(truth, MeanPoseTrack(LoadModel(*dir_ / "model.hdm"), estimate), nullptr);
+  std::printf("held-out walk, pelvis-aligned MPJPE: mean pose %.1f mm\n", mean_pose.mpjpe_aligned_mm.mean);
+  EXPECT_GT(mean_pose.mpjpe_aligned_mm.mean, kBoundMm);
+}
+
+TEST_F(TrackVideo, SameSeedGivesAnIdenticalCsv) {
+  const std::string args = " --max-frames 12 --particles 120 --seed 5";
+  ASSERT_EQ(test::RunHdtrack(TrackArgs(*dir_ / "video.mp4", *dir_ / "a.csv") + args), 0);
+  ASSERT_EQ(test::RunHdtrack(TrackArgs(*dir_ / "video.mp4", *dir_ / "b.csv") + args), 0);
+  ASSERT_EQ(ReadTrackCsv(*dir_ / "a.csv").size(), 12u);
+  EXPECT_EQ(ReadAll(*dir_ / "a.csv"), ReadAll(*dir_ / "b.csv"));
+}
+
+TEST_F(TrackVideo, TwentyEmptyFramesAreNoPersonRowsThenTrackingResumes) {
+  // Frames 0-14 of the walk, 20 frames of the empty scene, then frames 15-44.
+  const std::string gap_video = *dir_ / "gap.mp4";
+  {
+    VideoReader in(*dir_ / "video.mp4");
+    const cv::Mat empty = cv::imread(*dir_ / "background.png");
+    ASSERT_FALSE(empty.empty());
+    VideoWriter out(gap_video, 30, empty.size());
+    cv::Mat frame;
+    for (int f = 0; f < 45 && in.Read(frame); ++f) {
+      if (f == 15)
+        for (int e = 0; e < 20; ++e) out.Write(empty);
+      out.Write(frame);
+    }
+    out.Close();
+  }
+  const std::string out = *dir_ / "gap.csv";
+  ASSERT_EQ(test::RunHdtrack(TrackArgs(gap_video, out), *dir_ / "gap.log"), 0) << ReadAll(*dir_ / "gap.log");
+  const std::vector<TrackRow> rows = ReadTrackCsv(out);
+  ASSERT_EQ(rows.size(), 65u);
+  for (int f = 0; f < 15; ++f) EXPECT_EQ(rows[f].status, TrackStatus::Ok) << "frame " << f;
+  for (int f = 15; f < 35; ++f) {
+    EXPECT_EQ(rows[f].status, TrackStatus::NoPerson) << "frame " << f;
+    EXPECT_FALSE(rows[f].pose.has_value()) << "frame " << f;
+  }
+  for (int f = 35; f < 65; ++f) EXPECT_EQ(rows[f].status, TrackStatus::Ok) << "frame " << f;
+  // And the walk after the gap is tracked again
+  const std::vector<TrackRow> truth = ReadTrackCsv(*dir_ / "truth.csv");
+  std::vector<TrackRow> after_truth, after_estimate;
+  for (int f = 35; f < 65; ++f) {
+    after_truth.push_back(truth[f - 20]);
+    after_estimate.push_back(rows[f]);
+    after_estimate.back().frame = after_truth.back().frame;
+  }
+  // (better than the model's mean pose on the same frames: it starts afresh mid-walk)
+  const double after = Evaluate(after_truth, after_estimate, nullptr).mpjpe_aligned_mm.mean;
+  const double mean_pose =
+      Evaluate(after_truth, MeanPoseTrack(LoadModel(*dir_ / "model.hdm"), after_estimate), nullptr).mpjpe_aligned_mm.mean;
+  std::printf("after the gap: tracked %.1f mm, mean pose %.1f mm\n", after, mean_pose);
+  EXPECT_LT(after, 0.9 * mean_pose);
+}
+
+}  // namespace
+}  // namespace hdtrack
