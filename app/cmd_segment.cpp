@@ -107,22 +107,30 @@ cv::Mat ReadTruthMask(const fs::path& dir, long frame, cv::Size size) {
   return mask > 127;
 }
 
-struct ErrorSummary {
-  std::vector<double> values;
-  void Add(double v) { values.push_back(v); }
+// Errors of an origin cue against the truth pelvis: distance statistics and the mean
+// signed error (a constant bias shows up there, not in the spread).
+struct OriginErrors {
+  std::vector<double> distances;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  void Add(const Eigen::Vector3d& estimate, const Eigen::Vector3d& truth) {
+    distances.push_back((estimate - truth).norm());
+    sum += estimate - truth;
+  }
   std::string Describe() const {
-    if (values.empty()) return "no frames";
-    std::vector<double> sorted = values;
+    if (distances.empty()) return "no frames";
+    std::vector<double> sorted = distances;
     std::sort(sorted.begin(), sorted.end());
-    double sum = 0, sum_squares = 0;
+    double total = 0, total_squares = 0;
     for (double v : sorted) {
-      sum += v;
-      sum_squares += v * v;
+      total += v;
+      total_squares += v * v;
     }
-    char text[160];
-    std::snprintf(text, sizeof text, "mean %7.1f  median %7.1f  rms %7.1f  max %7.1f  (%zu frames)",
-                  sum / sorted.size(), sorted[sorted.size() / 2], std::sqrt(sum_squares / sorted.size()),
-                  sorted.back(), sorted.size());
+    const double n = static_cast<double>(sorted.size());
+    const Eigen::Vector3d bias = sum / n;
+    char text[200];
+    std::snprintf(text, sizeof text, "mean %6.1f  median %6.1f  rms %6.1f  max %6.1f  bias (%.0f, %.0f, %.0f)  (%zu frames)",
+                  total / n, sorted[sorted.size() / 2], std::sqrt(total_squares / n), sorted.back(), bias.x(),
+                  bias.y(), bias.z(), sorted.size());
     return text;
   }
 };
@@ -180,7 +188,8 @@ int RunSegment(SegmentArgs args) {
   fs::create_directories(out);
   if (args.classes) fs::create_directories(out / "classes");
   std::string header = "frame,fraction,person,blob_x,blob_y,box_x,box_y,box_w,box_h,area";
-  if (camera) header += ",paper_x,paper_y,paper_z,ground_x,ground_y,ground_z,ground_valid,apparent_stature";
+  if (camera)
+    header += ",paper_x,paper_y,paper_z,ground_x,ground_y,ground_z,ground_valid,apparent_stature,origin_x,origin_y,origin_z";
   FlushedCsvFile table((out / "foreground.csv").string(), header);
 
   const bool evaluate = !args.truth_masks.empty();
@@ -191,7 +200,8 @@ int RunSegment(SegmentArgs args) {
     mog2.emplace(options);
     WarmMog2(*mog2, source);
   }
-  ErrorSummary paper_error, ground_error;
+  OriginErrors paper_error, ground_error, fused_error;
+  double distance_sum = 0;
 
   Progress progress("segment", video.FrameCountHint());
   cv::Mat frame, colour;
@@ -222,18 +232,21 @@ int RunSegment(SegmentArgs args) {
       const std::optional<seg::OriginCue> cue =
           result.person ? seg::EstimateOrigin(*result.person, *camera, args.stature_mm) : std::nullopt;
       if (cue) {
-        std::snprintf(cells, sizeof cells, ",%.1f,%.1f,%.1f,%.1f,%.1f,%.1f,%d,%.1f", cue->paper_origin_mm.x(),
-                      cue->paper_origin_mm.y(), cue->paper_origin_mm.z(), cue->ground_origin_mm.x(),
-                      cue->ground_origin_mm.y(), cue->ground_origin_mm.z(), cue->ground_valid ? 1 : 0,
-                      cue->apparent_stature_mm);
+        std::snprintf(cells, sizeof cells, ",%.1f,%.1f,%.1f,%.1f,%.1f,%.1f,%d,%.1f,%.1f,%.1f,%.1f",
+                      cue->paper_origin_mm.x(), cue->paper_origin_mm.y(), cue->paper_origin_mm.z(),
+                      cue->ground_origin_mm.x(), cue->ground_origin_mm.y(), cue->ground_origin_mm.z(),
+                      cue->ground_valid ? 1 : 0, cue->apparent_stature_mm, cue->origin_mm.x(), cue->origin_mm.y(),
+                      cue->origin_mm.z());
         row += cells;
         const auto truth = truth_pelvis.find(index);
         if (truth != truth_pelvis.end()) {
-          paper_error.Add((cue->paper_origin_mm - truth->second).norm());
-          if (cue->ground_valid) ground_error.Add((cue->ground_origin_mm - truth->second).norm());
+          paper_error.Add(cue->paper_origin_mm, truth->second);
+          if (cue->ground_valid) ground_error.Add(cue->ground_origin_mm, truth->second);
+          fused_error.Add(cue->origin_mm, truth->second);
+          distance_sum += (camera->Centre() - truth->second).norm();
         }
       } else {
-        row += ",,,,,,,,";
+        row += ",,,,,,,,,,,";
       }
     }
     table.WriteLine(row);
@@ -259,9 +272,12 @@ int RunSegment(SegmentArgs args) {
           " frames/s (classification and cleanup, " + (args.parallel ? "thread pool" : "one thread") + ")");
   if (evaluate) PrintScores({&horprasert, &mog2->Scores()}, frames - first_scored, args.truth_masks);
   if (!truth_pelvis.empty()) {
-    std::printf("origin cue error against the truth pelvis (mm)\n");
+    std::printf("origin cue error against the truth pelvis (mm; bias = mean signed error x, y, z)\n");
     std::printf("  paper (5/12 of box, depth from stature): %s\n", paper_error.Describe().c_str());
     std::printf("  ground (feet on z = 0, pelvis above):    %s\n", ground_error.Describe().c_str());
+    std::printf("  fused (inverse variance, origin_x,y,z):  %s\n", fused_error.Describe().c_str());
+    if (!fused_error.distances.empty())
+      std::printf("  mean camera distance %.0f mm\n", distance_sum / fused_error.distances.size());
   }
   return 0;
 }

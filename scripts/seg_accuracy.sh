@@ -28,8 +28,15 @@ for walk in "${walks[@]}"; do
     "$bin" -q synth --mocap "$walk" --view "$view" --size 640x480 --stature-mm $stature --frames "$frames" \
       --background "$photo" --noise "$noise" --shadow --out "$dir/video.mp4" --truth "$dir/truth.csv" \
       --masks "$dir/truth_masks" --camera-out "$dir/camera.yml" --background-out "$dir/background.png"
-    echo "== $name (noise $noise, shadow, background image)"
+    # The same scene again (same seed) for the empty scene as a video with its own noise.
+    "$bin" -q synth --mocap "$walk" --view "$view" --size 640x480 --stature-mm $stature --frames "$frames" \
+      --background "$photo" --noise "$noise" --shadow --out "$dir/again.mp4" --truth "$dir/again.csv" \
+      --background-out "$dir/background.mp4"
+    echo "== $name (noise $noise, shadow): background image"
     "$bin" -q segment --video "$dir/video.mp4" --background "$dir/background.png" --out "$dir/masks" \
       --truth-masks "$dir/truth_masks" --camera "$dir/camera.yml" --stature-mm $stature --truth "$dir/truth.csv"
+    echo "== $name (noise $noise, shadow): background video ($frames frames of the empty scene)"
+    "$bin" -q segment --video "$dir/video.mp4" --background "$dir/background.mp4" --out "$dir/masks_video" \
+      --truth-masks "$dir/truth_masks"
   done
 done

@@ -323,11 +323,14 @@ TEST(SegOrigin, UprightBoxAtKnownDepthIsWithinThreePercent) {
   EXPECT_LT((cue->paper_origin_mm - paper_truth).norm(), 0.03 * depth) << cue->paper_origin_mm.transpose();
   // Ground: feet on z = 0, origin at the pelvis.
   ASSERT_TRUE(cue->ground_valid);
-  const Eigen::Vector3d pelvis = feet + Eigen::Vector3d(0, 0, 0.53 * stature);
+  const Eigen::Vector3d pelvis = feet + Eigen::Vector3d(0, 0, seg::OriginCueOptions{}.origin_height_ratio * stature);
   EXPECT_LT((cue->ground_origin_mm - pelvis).norm(), 0.03 * depth) << cue->ground_origin_mm.transpose();
   EXPECT_NEAR(cue->feet_mm.z(), 0, 1e-6);
   EXPECT_NEAR(cue->apparent_stature_mm, stature, 0.03 * stature);
-  EXPECT_EQ(cue->origin_mm, cue->ground_origin_mm);
+  // Fused: between the two, nearer the better-conditioned one.
+  EXPECT_LT((cue->origin_mm - pelvis).norm(), 0.03 * depth);
+  EXPECT_GT(cue->ground_mm_per_px, cue->paper_mm_per_px);  // level camera at 6 m: the box height is the better measure
+  EXPECT_LT((cue->origin_mm - cue->paper_origin_mm).norm(), (cue->origin_mm - cue->ground_origin_mm).norm());
 }
 
 TEST(SegOrigin, GroundVariantHoldsUnderATiltedCamera) {
@@ -338,9 +341,10 @@ TEST(SegOrigin, GroundVariantHoldsUnderATiltedCamera) {
   const std::optional<seg::OriginCue> cue =
       seg::EstimateOrigin(UprightBoxBlob(camera, feet, stature, 300), camera, stature);
   ASSERT_TRUE(cue.has_value());
-  const Eigen::Vector3d pelvis = feet + Eigen::Vector3d(0, 0, 0.53 * stature);
+  const Eigen::Vector3d pelvis = feet + Eigen::Vector3d(0, 0, seg::OriginCueOptions{}.origin_height_ratio * stature);
   EXPECT_LT((cue->ground_origin_mm - pelvis).norm(), 0.03 * distance) << cue->ground_origin_mm.transpose();
   EXPECT_NEAR(cue->apparent_stature_mm, stature, 0.05 * stature);
+  EXPECT_LT((cue->origin_mm - pelvis).norm(), 0.03 * distance);
 }
 
 TEST(SegOrigin, NoCueForATinyBoxOrAFeetRayAboveTheHorizon) {

@@ -11,6 +11,11 @@
 // the stature (the pelvis, about 0.53 S). It needs no upright-fronto-parallel assumption for
 // depth and stays right when the camera looks down, but needs the feet in view. Its check:
 // the height at which the ray through the box top passes above the feet (apparent stature).
+//
+// Fused: the two by inverse variance, each variance the square of how many millimetres the
+// cue moves per pixel of its measurement. The ground cue is well conditioned when the camera
+// looks down steeply; the paper's when the figure is large in the image; a distant, level,
+// long-focus camera makes the ground cue the worse of the two and the fusion follows that.
 #include <optional>
 
 #include <Eigen/Core>
@@ -22,7 +27,10 @@ namespace hdtrack::seg {
 
 struct OriginCueOptions {
   double vertical_ratio = 5.0 / 12.0;  // paper: origin row = box top + ratio * box height
-  double origin_height_ratio = 0.53;   // ground: origin height above the ground / stature
+  // Ground: origin height above the ground / stature. The pelvis (root joint) of mocap sits at
+  // 0.55-0.59 of stature (Bandai Namco 0.555, CMU 07_01 0.59 as rendered by synth); a tracker
+  // can set it from its training data.
+  double origin_height_ratio = 0.56;
   double min_box_height_px = 8;        // smaller boxes give no cue
   int border_margin_px = 1;            // a box this close to the image edge is cut off there
 };
@@ -30,7 +38,9 @@ struct OriginCueOptions {
 struct OriginCue {
   Eigen::Vector3d paper_origin_mm = Eigen::Vector3d::Zero();   // world mm, paper section 5
   Eigen::Vector3d ground_origin_mm = Eigen::Vector3d::Zero();  // world mm; = paper's when !ground_valid
-  // The one to use: the ground origin when it is valid and the feet are in view, else the paper's.
+  // The one to use: the two fused by inverse variance (each cue's variance is its squared
+  // mm-per-pixel sensitivity below); the ground cue alone when the head is cut off by the
+  // image edge, the paper's alone when the ground cue is invalid or the feet are cut off.
   Eigen::Vector3d origin_mm = Eigen::Vector3d::Zero();
   Eigen::Vector3d feet_mm = Eigen::Vector3d::Zero();           // on z = 0 (when ground_valid)
   Eigen::Vector2d paper_origin_px = Eigen::Vector2d::Zero();   // image point of the paper's origin
@@ -38,6 +48,8 @@ struct OriginCue {
   double box_height_px = 0;
   double paper_depth_mm = 0;        // camera-frame depth Z = f_y S / H
   double apparent_stature_mm = 0;   // height of the box-top ray above the feet (NaN when !ground_valid)
+  double paper_mm_per_px = 0;       // how far the paper origin moves per pixel of box height
+  double ground_mm_per_px = 0;      // how far the feet move per pixel of box bottom (inf when invalid)
   bool ground_valid = false;        // the feet ray meets the ground in front of the camera
   bool feet_in_view = true;         // the box does not touch the bottom image edge
   bool head_in_view = true;         // ... nor the top edge
