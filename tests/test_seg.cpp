@@ -157,6 +157,32 @@ TEST(SegThresholds, FollowTheTrainingNoise) {
   EXPECT_GT(loose.GetThresholds().tau_cd, t.tau_cd);
 }
 
+// A background recorded apart from the video, quieter than the video: the first frame
+// widens the normalisers, and the empty scene stops reading as foreground.
+TEST(SegThresholds, RecalibrationWidensAQuietModelToANoisierVideo) {
+  std::mt19937 rng(21);
+  const cv::Mat background = test::TexturedBackground(kSize, 8);
+  seg::BackgroundModel model = seg::TrainBackground(test::NoisyFrames(background, 20, 1.5, rng));
+  cv::Mat frame = background.clone(), mask;
+  test::AddNoise(frame, 4.5, rng);
+  model.Classify(frame, mask);
+  EXPECT_GT(cv::countNonZero(mask) / double(mask.total()), 0.05);
+  const seg::Recalibration r = model.Recalibrate(frame);
+  EXPECT_NEAR(r.chromaticity_scale, 3.0, 0.4);
+  EXPECT_NEAR(r.brightness_scale, 3.0, 0.4);
+  cv::Mat next = background.clone();
+  test::AddNoise(next, 4.5, rng);
+  model.Classify(next, mask);
+  EXPECT_LT(cv::countNonZero(mask) / double(mask.total()), 0.005);
+  // A video as quiet as the training leaves the model alone.
+  seg::BackgroundModel same = seg::TrainBackground(test::NoisyFrames(background, 20, 1.5, rng));
+  cv::Mat quiet = background.clone();
+  test::AddNoise(quiet, 1.5, rng);
+  const seg::Recalibration unchanged = same.Recalibrate(quiet);
+  EXPECT_LT(unchanged.chromaticity_scale, 1.1);
+  EXPECT_LT(unchanged.brightness_scale, 1.1);
+}
+
 TEST(SegThresholds, TooFewTrainingFramesIsAnError) {
   const std::vector<cv::Mat> one = {test::TexturedBackground(kSize)};
   EXPECT_THROW(seg::TrainBackground(one), Error);

@@ -203,6 +203,7 @@ BackgroundModel TrainBackground(const FrameReplay& frames, const ModelOptions& o
   // pixel's own value inside its RMS, |alpha^| <= sqrt(N)), the quantiles would be
   // optimistic and the detection rate would not hold on new frames.
   Histogram alpha_hist(-kHistogramRange, kHistogramRange), cd_hist(0, kHistogramRange);
+  Histogram abs_alpha_hist(0, kHistogramRange);
   const double inv_others = 1.0 / static_cast<double>(n - 1);
   const double min_variance = options.min_sigma * options.min_sigma;
   frames([&](const cv::Mat& frame) {
@@ -230,7 +231,9 @@ BackgroundModel TrainBackground(const FrameReplay& frames, const ModelOptions& o
         const double b2_others = std::max(cs[x] - own.cd2, 0.0) * inv_others;
         const double a_floor = a[x] * kRmsFloorFraction, b_floor_px = b[x] * kRmsFloorFraction;
         const RawDistortion d = Distortion(e_others, w_others, f[x]);
-        alpha_hist.Add((d.alpha - 1) / std::max(std::sqrt(a2_others), a_floor));
+        const double alpha_hat = (d.alpha - 1) / std::max(std::sqrt(a2_others), a_floor);
+        alpha_hist.Add(alpha_hat);
+        abs_alpha_hist.Add(std::abs(alpha_hat));
         cd_hist.Add(std::sqrt(d.cd2 / std::max(b2_others, b_floor_px * b_floor_px)));
       }
     }
@@ -243,6 +246,8 @@ BackgroundModel TrainBackground(const FrameReplay& frames, const ModelOptions& o
   t.tau_cd = std::max(cd_hist.Quantile(r), gaussian.tau_cd);
   t.tau_alpha_high = std::max(alpha_hist.Quantile(r), gaussian.tau_alpha_high);
   t.tau_alpha_low = std::min(alpha_hist.Quantile(1 - r), gaussian.tau_alpha_low);
+  t.median_abs_alpha_hat = abs_alpha_hist.Quantile(0.5);
+  t.median_cd_hat = cd_hist.Quantile(0.5);
   ApplyDarkRule(options, t);
   return BackgroundModel::FromStatistics(mean, spread, brightness_rms, chromaticity_rms, t, static_cast<int>(n));
 }
@@ -365,6 +370,38 @@ PixelDistortion BackgroundModel::Evaluate(const cv::Vec3b& bgr, int x, int y) co
   else
     d.pixel_class = d.alpha_hat < 0 ? PixelClass::Shadow : PixelClass::Highlight;
   return d;
+}
+
+Recalibration BackgroundModel::Recalibrate(const cv::Mat& frame_bgr) {
+  CheckFrame(frame_bgr, Size(), 0, "frame");
+  const cv::Mat frame = frame_bgr.isContinuous() ? frame_bgr : frame_bgr.clone();
+  const int n = Width() * Height();
+  std::vector<float> abs_alpha_hat(n), cd_hat(n);
+  const std::uint8_t* f = frame.ptr<std::uint8_t>();
+  for (int i = 0; i < n; ++i) {
+    float alpha = 0, cd2 = 0;
+    for (int c = 0; c < 3; ++c) {
+      const float v = f[3 * i + c];
+      alpha += m_[c].ptr<float>()[i] * v;
+      cd2 += w_[c].ptr<float>()[i] * v * v;
+    }
+    cd2 -= alpha * alpha * dn_.ptr<float>()[i];
+    abs_alpha_hat[i] = std::abs(alpha - 1) * inv_a_.ptr<float>()[i];
+    cd_hat[i] = std::sqrt(std::max(cd2, 0.0f));
+  }
+  auto median = [](std::vector<float>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return static_cast<double>(v[v.size() / 2]);
+  };
+  Recalibration r;
+  r.brightness_scale = std::max(1.0, median(abs_alpha_hat) / thresholds_.median_abs_alpha_hat);
+  r.chromaticity_scale = std::max(1.0, median(cd_hat) / thresholds_.median_cd_hat);
+  if (r.brightness_scale > 1 || r.chromaticity_scale > 1) {
+    brightness_rms_ *= r.brightness_scale;
+    chromaticity_rms_ *= r.chromaticity_scale;
+    PrecomputePlanes();
+  }
+  return r;
 }
 
 void BackgroundModel::Update(const cv::Mat& frame_bgr, const cv::Mat& classes, double rate) {

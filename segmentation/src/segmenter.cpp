@@ -34,8 +34,19 @@ void Segmenter::RefineImageNoise(const cv::Mat& frame_bgr) {
   background_image_.release();
 }
 
-const SegmentResult& Segmenter::Segment(const cv::Mat& frame_bgr) {
+void Segmenter::CalibrateOnFirstFrame(const cv::Mat& frame_bgr) {
+  first_frame_ = false;
   if (!background_image_.empty()) RefineImageNoise(frame_bgr);
+  if (!options_.recalibrate) return;
+  const Recalibration r = model_.Recalibrate(frame_bgr);
+  if (r.brightness_scale > 1 || r.chromaticity_scale > 1)
+    LogVerbose("segmentation: the first frame varies more than the background did; brightness and "
+               "chromaticity normalisers widened x" + std::to_string(r.brightness_scale) + ", x" +
+               std::to_string(r.chromaticity_scale));
+}
+
+const SegmentResult& Segmenter::Segment(const cv::Mat& frame_bgr) {
+  if (first_frame_) CalibrateOnFirstFrame(frame_bgr);
   if (options_.classes || options_.update_rate > 0) {
     model_.Classify(frame_bgr, result_.raw_foreground, &result_.classes, options_.parallel);
     if (options_.update_rate > 0) model_.Update(frame_bgr, result_.classes, options_.update_rate);

@@ -58,6 +58,15 @@ struct Thresholds {
   double tau_alpha_high = 0;
   double tau_alpha_dark = 0;  // alpha^ below: foreground (the dark-pixel rule; -inf when unset)
   double min_shadow_brightness = 0;  // raw alpha below: foreground
+  // The training frames' typical values (the Gaussian model's for an image): the median of
+  // |alpha^| and of CD^, against which Recalibrate compares a new video.
+  double median_abs_alpha_hat = 0.6745;
+  double median_cd_hat = 0.8326;
+};
+
+// How much Recalibrate widened the normalisers a and b (1 = unchanged).
+struct Recalibration {
+  double brightness_scale = 1, chromaticity_scale = 1;
 };
 
 // The distortions of one pixel, for inspection and tests.
@@ -93,6 +102,13 @@ class BackgroundModel {
 
   // The distortions and class of one pixel of a frame (slow; for tests and tools).
   PixelDistortion Evaluate(const cv::Vec3b& bgr, int x, int y) const;
+
+  // Checks the model against a frame of the video to be segmented, mostly empty scene: where
+  // its median |alpha^| or median CD^ exceeds the training frames', a or b is widened by that
+  // ratio (never narrowed). A background recorded or encoded apart from the video (another
+  // clip, another compression pass) varies less frame to frame than it differs from the
+  // video; without this, every edge of the person would gain a halo of false foreground.
+  Recalibration Recalibrate(const cv::Mat& frame_bgr);
 
   // Slow update of the background: E <- (1 - rate) E + rate I on pixels classified
   // background (classes from Classify); s, a and b stay as trained.

@@ -28,6 +28,8 @@ struct SegmenterOptions {
   // A model from one background image has no measured spread: take the video's noise from
   // the first frame (EstimateNoiseSigma) when it exceeds ModelOptions::image_noise_sigma.
   bool estimate_image_noise = true;
+  // Recalibrate the model on the first frame (BackgroundModel::Recalibrate).
+  bool recalibrate = true;
 };
 
 struct SegmentResult {
@@ -54,10 +56,12 @@ class Segmenter {
 
  private:
   void RefineImageNoise(const cv::Mat& frame_bgr);
+  void CalibrateOnFirstFrame(const cv::Mat& frame_bgr);
 
   BackgroundModel model_;
   SegmenterOptions options_;
   cv::Mat background_image_;  // non-empty until the first frame when the model came from one image
+  bool first_frame_ = true;
   BlobFinder finder_;
   SegmentResult result_;
 };
