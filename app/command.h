@@ -15,6 +15,8 @@ struct Command {
 // Registered in main.cpp; add one line there per new subcommand.
 // (none yet: each issue adds its own)
 Command RegisterEval(CLI::App& app);
+Command RegisterTrain(CLI::App& app);
+Command RegisterModelEval(CLI::App& app);
 Command RegisterSegment(CLI::App& app);
 Command RegisterSynth(CLI::App& app);
 Command RegisterCalibrate(CLI::App& app);
