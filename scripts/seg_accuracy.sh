@@ -35,7 +35,7 @@ for walk in "${walks[@]}"; do
     echo "== $name (noise $noise, shadow): background image"
     "$bin" -q segment --video "$dir/video.mp4" --background "$dir/background.png" --out "$dir/masks" \
       --truth-masks "$dir/truth_masks" --camera "$dir/camera.yml" --stature-mm $stature --truth "$dir/truth.csv"
-    echo "== $name (noise $noise, shadow): background video ($frames frames of the empty scene)"
+    echo "== $name (noise $noise, shadow): background video (the empty scene, as long as the walk)"
     "$bin" -q segment --video "$dir/video.mp4" --background "$dir/background.mp4" --out "$dir/masks_video" \
       --truth-masks "$dir/truth_masks"
   done
