@@ -74,7 +74,8 @@ for walk in $walks; do
         mkdir -p "$dir"
         "$bin" -q synth --mocap "$walk" --view "$view" --size 640x480 --skip-frames "$start" --frames "$frames" \
           --noise "$noise" --out "$dir/video.mp4" --truth "$dir/truth.csv" --camera-out "$dir/camera.yml" \
-          --background-out "$dir/background.png"
+          --background-out "$dir/background.png" 2> "$dir/synth.log" ||
+          { echo "skip $name from frame $start: $(tail -1 "$dir/synth.log")" >&2; rm -rf "$dir"; continue; }
         for levels in all root; do
           for seed in $seeds; do
             "$bin" -q track --video "$dir/video.mp4" --camera "$dir/camera.yml" --model "$model" \
@@ -82,7 +83,7 @@ for walk in $walks; do
               --out "$dir/track-$levels-$seed.csv"
             line=$("$bin" eval --truth "$dir/truth.csv" --estimate "$dir/track-$levels-$seed.csv" \
               --camera "$dir/camera.yml" | summarise)
-            echo "$name ${view/:/} $levels $seed $line" | tee -a "$results"
+            echo "$name-$start ${view/:/} $levels $seed $line" | tee -a "$results"
           done
         done
       done
