@@ -43,6 +43,8 @@ target_include_directories(test_render PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
 
 hdtrack_add_test_suite(test_app
   test_cmd_eval.cpp
+  test_cmd_track.cpp
+  test_cmd_track_video.cpp
   test_cmd_train.cpp
   test_cmd_synth.cpp
 )

@@ -157,6 +157,32 @@ TEST(SegThresholds, FollowTheTrainingNoise) {
   EXPECT_GT(loose.GetThresholds().tau_cd, t.tau_cd);
 }
 
+// A background recorded apart from the video, quieter than the video: the first frame
+// widens the normalisers, and the empty scene stops reading as foreground.
+TEST(SegThresholds, RecalibrationWidensAQuietModelToANoisierVideo) {
+  std::mt19937 rng(21);
+  const cv::Mat background = test::TexturedBackground(kSize, 8);
+  seg::BackgroundModel model = seg::TrainBackground(test::NoisyFrames(background, 20, 1.5, rng));
+  cv::Mat frame = background.clone(), mask;
+  test::AddNoise(frame, 4.5, rng);
+  model.Classify(frame, mask);
+  EXPECT_GT(cv::countNonZero(mask) / double(mask.total()), 0.05);
+  const seg::Recalibration r = model.Recalibrate(frame);
+  EXPECT_NEAR(r.chromaticity_scale, 3.0, 0.4);
+  EXPECT_NEAR(r.brightness_scale, 3.0, 0.4);
+  cv::Mat next = background.clone();
+  test::AddNoise(next, 4.5, rng);
+  model.Classify(next, mask);
+  EXPECT_LT(cv::countNonZero(mask) / double(mask.total()), 0.005);
+  // A video as quiet as the training leaves the model alone.
+  seg::BackgroundModel same = seg::TrainBackground(test::NoisyFrames(background, 20, 1.5, rng));
+  cv::Mat quiet = background.clone();
+  test::AddNoise(quiet, 1.5, rng);
+  const seg::Recalibration unchanged = same.Recalibrate(quiet);
+  EXPECT_LT(unchanged.chromaticity_scale, 1.1);
+  EXPECT_LT(unchanged.brightness_scale, 1.1);
+}
+
 TEST(SegThresholds, TooFewTrainingFramesIsAnError) {
   const std::vector<cv::Mat> one = {test::TexturedBackground(kSize)};
   EXPECT_THROW(seg::TrainBackground(one), Error);
@@ -323,11 +349,14 @@ TEST(SegOrigin, UprightBoxAtKnownDepthIsWithinThreePercent) {
   EXPECT_LT((cue->paper_origin_mm - paper_truth).norm(), 0.03 * depth) << cue->paper_origin_mm.transpose();
   // Ground: feet on z = 0, origin at the pelvis.
   ASSERT_TRUE(cue->ground_valid);
-  const Eigen::Vector3d pelvis = feet + Eigen::Vector3d(0, 0, 0.53 * stature);
+  const Eigen::Vector3d pelvis = feet + Eigen::Vector3d(0, 0, seg::OriginCueOptions{}.origin_height_ratio * stature);
   EXPECT_LT((cue->ground_origin_mm - pelvis).norm(), 0.03 * depth) << cue->ground_origin_mm.transpose();
   EXPECT_NEAR(cue->feet_mm.z(), 0, 1e-6);
   EXPECT_NEAR(cue->apparent_stature_mm, stature, 0.03 * stature);
-  EXPECT_EQ(cue->origin_mm, cue->ground_origin_mm);
+  // Fused: between the two, nearer the better-conditioned one.
+  EXPECT_LT((cue->origin_mm - pelvis).norm(), 0.03 * depth);
+  EXPECT_GT(cue->ground_mm_per_px, cue->paper_mm_per_px);  // level camera at 6 m: the box height is the better measure
+  EXPECT_LT((cue->origin_mm - cue->paper_origin_mm).norm(), (cue->origin_mm - cue->ground_origin_mm).norm());
 }
 
 TEST(SegOrigin, GroundVariantHoldsUnderATiltedCamera) {
@@ -338,9 +367,10 @@ TEST(SegOrigin, GroundVariantHoldsUnderATiltedCamera) {
   const std::optional<seg::OriginCue> cue =
       seg::EstimateOrigin(UprightBoxBlob(camera, feet, stature, 300), camera, stature);
   ASSERT_TRUE(cue.has_value());
-  const Eigen::Vector3d pelvis = feet + Eigen::Vector3d(0, 0, 0.53 * stature);
+  const Eigen::Vector3d pelvis = feet + Eigen::Vector3d(0, 0, seg::OriginCueOptions{}.origin_height_ratio * stature);
   EXPECT_LT((cue->ground_origin_mm - pelvis).norm(), 0.03 * distance) << cue->ground_origin_mm.transpose();
   EXPECT_NEAR(cue->apparent_stature_mm, stature, 0.05 * stature);
+  EXPECT_LT((cue->origin_mm - pelvis).norm(), 0.03 * distance);
 }
 
 TEST(SegOrigin, NoCueForATinyBoxOrAFeetRayAboveTheHorizon) {

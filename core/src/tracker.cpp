@@ -77,6 +77,9 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
     ModelPoseToNormalised(pose, means[c]);
   }
   model_stature_mm_ = ChainStatureMm(means);
+  std::vector<double> heights;
+  for (const Pose& mean : means) heights.push_back(mean.row(2).maxCoeff() - mean.row(2).minCoeff());
+  landmark_height_per_stature_ = Median(heights) / model_stature_mm_;
   if (!(model_stature_mm_ > 500)) throw Error("tracker: the model's poses give an implausible stature");
 
   coords_.resize(dims_, n_);
@@ -85,11 +88,17 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
   next_offsets_.resize(3, n_);
   headings_.resize(n_);
   next_headings_.resize(n_);
-  const int batch = std::max({n_, options.part_samples + 1, options.placement_samples + 1});
-  placement_offsets_.resize(3, options.placement_samples + 1);
-  placement_headings_.resize(options.placement_samples + 1);
+  prior_ = Eigen::VectorXd::Ones(n_);
+  next_prior_ = Eigen::VectorXd::Ones(n_);
+  int max_part_dims = 0;
+  for (int node = 1; node < model.NodeCount(); ++node) max_part_dims = std::max(max_part_dims, model.Node(node).Dims());
+  const int batch = std::max({n_, options.part_samples + 1, options.placement_samples + 1, 2 * max_part_dims + 1,
+                              kPlacementPolishCandidates});
+  placement_offsets_.resize(3, std::max(options.placement_samples + 1, kPlacementPolishCandidates));
+  placement_headings_.resize(std::max(options.placement_samples + 1, kPlacementPolishCandidates));
   costs_.resize(batch);
   fitness_.resize(batch);
+  estimate_weights_.resize(n_);
   cumulative_.resize(batch);
   sorted_costs_.resize(batch);
   candidates_.assign(batch, Pose::Zero());
@@ -105,10 +114,12 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
   component_order_.reserve(k_);
   z_.resize(kMaxModelDims);
   sample_.resize(kMaxModelDims);
+  velocity_ = ModelVector::Zero(dims_);
+  previous_root_ = ModelVector::Zero(dims_);
   part_coords_.resize(HierarchicalModel::kNodeCount);
   for (int node = 1; node < model.NodeCount(); ++node) {
     const ModelNode& part = model.Node(node);
-    part_coords_[node].resize(part.Dims(), options.part_samples + 1);
+    part_coords_[node].resize(part.Dims(), std::max(options.part_samples + 1, 2 * part.Dims() + 1));
   }
 }
 
@@ -143,21 +154,32 @@ void Tracker::UpdateStature(const FrameObservation& observation) {
   estimated_stature_mm_ = sorted[sorted.size() / 2];
 }
 
-void Tracker::UpdateMotionHeading(const Eigen::Vector2d& position) {
-  cue_history_.push_back(position);
-  while (static_cast<int>(cue_history_.size()) > options_.heading_window) cue_history_.pop_front();
-  const Eigen::Vector2d travel = cue_history_.back() - cue_history_.front();
-  if (travel.norm() < options_.heading_motion_min_mm) return;
-  // Principal direction of the recent cue positions (least-squares line), oriented along the travel.
+std::optional<double> HeadingFromTrack(const std::deque<Eigen::Vector2d>& positions, double min_travel_mm) {
+  if (positions.size() < 2) return std::nullopt;
+  const Eigen::Vector2d travel = positions.back() - positions.front();
+  if (travel.norm() < min_travel_mm) return std::nullopt;
+  // Principal direction of the positions (least-squares line), oriented along the travel.
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (const auto& p : cue_history_) mean += p;
-  mean /= static_cast<double>(cue_history_.size());
+  for (const auto& p : positions) mean += p;
+  mean /= static_cast<double>(positions.size());
   Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
-  for (const auto& p : cue_history_) scatter += (p - mean) * (p - mean).transpose();
+  for (const auto& p : positions) scatter += (p - mean) * (p - mean).transpose();
   const double angle = 0.5 * std::atan2(2 * scatter(0, 1), scatter(0, 0) - scatter(1, 1));
   Eigen::Vector2d direction(std::cos(angle), std::sin(angle));
   if (direction.dot(travel) < 0) direction = -direction;
-  motion_heading_ = std::atan2(direction.y(), direction.x());
+  return std::atan2(direction.y(), direction.x());
+}
+
+void Tracker::UpdateMotionHeading(const Eigen::Vector2d& position) {
+  cue_history_.push_back(position);
+  while (static_cast<int>(cue_history_.size()) > options_.heading_window) cue_history_.pop_front();
+  if (const auto heading = HeadingFromTrack(cue_history_, options_.heading_motion_min_mm)) motion_heading_ = heading;
+}
+
+void Tracker::SetMotionHeadingHint(double heading, bool exact) {
+  motion_heading_ = WrapAngle(heading);
+  motion_heading_exact_ = exact;
+  heading_checked_ = started_;
 }
 
 double Tracker::StartHeading(int index) {
@@ -186,6 +208,7 @@ void Tracker::ModelPoseToWorld(const Pose& model_pose, const Eigen::Vector3d& of
 void Tracker::StartParticles() {
   const GaussianMixture& mixture = model_.Root().Mixture();
   heading_phase_ = uniform_(rng_);
+  prior_.setOnes();
   // n / k samples per Gaussian, the remainder (or, with n < k, all) to the heaviest.
   std::vector<int>& order = component_order_;
   order.resize(k_);
@@ -206,6 +229,7 @@ void Tracker::StartParticles() {
   }
   heading_checked_ = motion_heading_.has_value();
   lost_run_ = 0;
+  have_previous_root_ = have_velocity_ = false;
 }
 
 void Tracker::PredictParticles() {
@@ -218,6 +242,7 @@ void Tracker::PredictParticles() {
 
   // n - recovery samples by fitness (systematic resampling).
   const int resampled = n_ - recovery_;
+  next_prior_.head(resampled).setOnes();
   cumulative_[0] = fitness_[0];
   for (int i = 1; i < n_; ++i) cumulative_[i] = cumulative_[i - 1] + fitness_[i];
   const double total = cumulative_[n_ - 1];
@@ -231,6 +256,7 @@ void Tracker::PredictParticles() {
     auto r = next_coords_.col(s);
     r = coords_.col(i);
     if (options_.hmm_drift && to != from) r += mixture.Mean(to) - mixture.Mean(from);
+    if (options_.momentum > 0 && have_velocity_) r += options_.momentum * velocity_.head(dims_);
     for (int d = 0; d < dims_; ++d) z_[d] = normal_(rng_);
     r.noalias() += options_.diffusion * (mixture.CholeskyFactor(to) * z_.head(dims_));
     next_offsets_.col(s) = offsets_.col(i) + Eigen::Vector3d(options_.offset_sigma_mm * normal_(rng_),
@@ -260,9 +286,12 @@ void Tracker::PredictParticles() {
   coords_.swap(next_coords_);
   offsets_.swap(next_offsets_);
   headings_.swap(next_headings_);
+  prior_.swap(next_prior_);
 }
 
 void Tracker::DrawRecoverySample(int component, int slot) {
+  // Its prior: how likely the HMM makes its Gaussian next, relative to uniform.
+  next_prior_[slot] = std::clamp(k_ * next_state_[component] / next_state_.sum(), options_.recovery_prior_floor, 1.0);
   auto r = next_coords_.col(slot);
   model_.Root().Mixture().Sample(component, rng_, r);
   next_offsets_.col(slot) = estimate_offset_ + Eigen::Vector3d(2 * options_.offset_sigma_mm * normal_(rng_),
@@ -341,10 +370,39 @@ void Tracker::WeighParticles(PoseScorer& scorer) {
   scorer.Score(std::span<const Pose>(candidates_.data(), n_), std::span<double>(costs_.data(), n_));
   info_.scored += n_;
   info_.fitness_c = ComputeFitness(n_);
+  if (options_.recovery_prior_floor < 1) {
+    auto fitness = fitness_.head(n_);
+    fitness.array() *= prior_.array();
+    fitness /= fitness.sum();
+  }
 }
 
 void Tracker::EstimateFromParticles() {
-  auto fitness = fitness_.head(n_);
+  auto fitness = estimate_weights_.head(n_);
+  fitness = fitness_.head(n_);
+  if (options_.mode_estimate) {
+    // Only the mode the best sample is in: fitness x a Gaussian kernel of one
+    // cluster-sigma (Mahalanobis, in the best sample's most probable Gaussian)
+    // around the best sample, so two poses that both fit (which leg is in front,
+    // seen from the side) are not averaged into a third that fits neither.
+    const GaussianMixture& mixture = model_.Root().Mixture();
+    int best = 0;
+    for (int i = 1; i < n_; ++i)
+      if (fitness_[i] > fitness_[best]) best = i;
+    auto membership = membership_.head(k_);
+    mixture.Membership(coords_.col(best), membership);
+    int cluster = 0;
+    membership.maxCoeff(&cluster);
+    const auto factor = mixture.CholeskyFactor(cluster).triangularView<Eigen::Lower>();
+    z_.resize(dims_);
+    for (int i = 0; i < n_; ++i) {
+      z_ = coords_.col(i) - coords_.col(best);
+      factor.solveInPlace(z_);
+      fitness[i] *= std::exp(-0.5 * z_.squaredNorm());
+    }
+    fitness /= fitness.sum();
+    z_.resize(kMaxModelDims);
+  }
   sample_.resize(dims_);
   sample_.noalias() = coords_ * fitness;
   model_.PoseFromRoot(sample_, estimate_model_);
@@ -355,6 +413,20 @@ void Tracker::EstimateFromParticles() {
     cos_sum += fitness[i] * std::cos(headings_[i]);
   }
   estimate_heading_ = std::atan2(sin_sum, cos_sum);
+}
+
+void Tracker::UpdateVelocity() {
+  // Smoothed velocity of the root estimate in the eigenspace (per frame).
+  if (have_previous_root_) {
+    const auto step = sample_.head(dims_) - previous_root_.head(dims_);
+    if (have_velocity_)
+      velocity_.head(dims_) = 0.5 * velocity_.head(dims_) + 0.5 * step;
+    else
+      velocity_.head(dims_) = step;
+    have_velocity_ = true;
+  }
+  previous_root_.head(dims_) = sample_.head(dims_);
+  have_previous_root_ = true;
 }
 
 void Tracker::RefinePart(int node_index, PoseScorer& scorer, int pass) {
@@ -398,6 +470,86 @@ void Tracker::RefinePart(int node_index, PoseScorer& scorer, int pass) {
   sample_.resize(dims);
   sample_.noalias() = samples * fitness_.head(count);
   node.ReconstructIntoPose(sample_, estimate_model_);
+}
+
+// Beyond the paper: a deterministic pattern search from the refined estimate in
+// the part's eigenspace. The centre r and its 2 d neighbours r +- h_k e_k, with
+// h_k = polish_step * sqrt(lambda_k) (the training spread along eigen axis k),
+// are weighed in one batch; the best neighbour becomes the centre, or, when the
+// centre is best, every step halves. The cluster samples find the right basin;
+// this finds its bottom, which a fitness-weighted mean of a few samples misses.
+void Tracker::PolishPart(int node_index, PoseScorer& scorer) {
+  const ModelNode& node = model_.Node(node_index);
+  const int dims = node.Dims(), count = 2 * dims + 1;
+  Eigen::MatrixXd& samples = part_coords_[node_index];
+  auto centre = samples.col(0);
+  node.ProjectPose(estimate_model_, centre);
+  ModelVector steps = options_.polish_step * node.Space().Eigenvalues().cwiseMax(0).cwiseSqrt();  // no heap
+  for (int iteration = 0; iteration < options_.polish_iterations; ++iteration) {
+    for (int k = 0; k < dims; ++k) {
+      samples.col(1 + 2 * k) = centre;
+      samples(k, 1 + 2 * k) += steps[k];
+      samples.col(2 + 2 * k) = centre;
+      samples(k, 2 + 2 * k) -= steps[k];
+    }
+    for (int s = 0; s < count; ++s) {
+      scratch_pose_ = estimate_model_;
+      node.ReconstructIntoPose(samples.col(s), scratch_pose_);
+      ModelPoseToWorld(scratch_pose_, estimate_offset_, estimate_heading_, candidates_[s]);
+    }
+    scorer.Score(std::span<const Pose>(candidates_.data(), count), std::span<double>(costs_.data(), count));
+    info_.scored += count;
+    int best = 0;
+    for (int s = 1; s < count; ++s)
+      if (costs_[s] < costs_[best]) best = s;
+    if (best == 0)
+      steps *= 0.5;
+    else
+      centre = samples.col(best);
+  }
+  node.ReconstructIntoPose(centre, estimate_model_);
+}
+
+// The same pattern search over the placement: offset x, y, z and the heading.
+void Tracker::PolishPlacement(PoseScorer& scorer) {
+  const bool heading_moves = HeadingIsEstimated();
+  Eigen::Vector4d steps(options_.offset_sigma_mm, options_.offset_sigma_mm, options_.height_sigma_mm,
+                        heading_moves ? options_.heading_sigma_rad : 0.0);
+  auto& offsets = placement_offsets_;
+  auto& headings = placement_headings_;
+  for (int iteration = 0; iteration < options_.polish_iterations; ++iteration) {
+    for (int s = 0; s < kPlacementPolishCandidates; ++s) {
+      offsets.col(s) = estimate_offset_;
+      headings[s] = estimate_heading_;
+      if (s == 0) continue;
+      const int axis = (s - 1) / 2;
+      const double step = (s % 2 == 1 ? 1.0 : -1.0) * steps[axis];
+      if (axis < 3)
+        offsets(axis, s) += step;
+      else
+        headings[s] = WrapAngle(headings[s] + step);
+      ModelPoseToWorld(estimate_model_, offsets.col(s), headings[s], candidates_[s]);
+    }
+    ModelPoseToWorld(estimate_model_, offsets.col(0), headings[0], candidates_[0]);
+    scorer.Score(std::span<const Pose>(candidates_.data(), kPlacementPolishCandidates),
+                 std::span<double>(costs_.data(), kPlacementPolishCandidates));
+    info_.scored += kPlacementPolishCandidates;
+    int best = 0;
+    for (int s = 1; s < kPlacementPolishCandidates; ++s)
+      if (costs_[s] < costs_[best]) best = s;
+    if (best == 0) {
+      steps *= 0.5;
+    } else {
+      estimate_offset_ = offsets.col(best);
+      estimate_heading_ = headings[best];
+    }
+  }
+}
+
+void Tracker::Polish(PoseScorer& scorer) {
+  PolishPlacement(scorer);
+  if (options_.levels == TrackLevels::All)
+    for (int node = 1; node < model_.NodeCount(); ++node) PolishPart(node, scorer);
 }
 
 void Tracker::RefinePlacement(PoseScorer& scorer) {
@@ -460,7 +612,7 @@ TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scor
     if (motion_heading_ && !heading_checked_ && HeadingIsEstimated()) {
       // The first motion heading: re-seed the headings when the particles settled on another direction.
       heading_checked_ = true;
-      if (std::abs(WrapAngle(estimate_heading_ - *motion_heading_)) > kPi / 3) {
+      if (std::abs(WrapAngle(estimate_heading_ - *motion_heading_)) > options_.heading_reseed_rad) {
         for (int i = 0; i < n_; ++i)
           headings_[i] = WrapAngle(*motion_heading_ + options_.start_heading_sigma_rad * normal_(rng_));
         estimate_heading_ = *motion_heading_;
@@ -470,18 +622,20 @@ TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scor
     WeighParticles(scorer);
   }
   EstimateFromParticles();
+  UpdateVelocity();
   ModelPoseToWorld(estimate_model_, estimate_offset_, estimate_heading_, out.root_only);
   if (options_.placement_samples > 0) RefinePlacement(scorer);
   if (options_.levels == TrackLevels::All)
     for (int pass = 0; pass < options_.refine_passes; ++pass)
       for (int node = 1; node < model_.NodeCount(); ++node) RefinePart(node, scorer, pass);
+  if (options_.polish_iterations > 0) Polish(scorer);
 
+  const double scale = observation.cost_scale > 0 ? observation.cost_scale : 1.0;
   Pose& world = candidates_[0];
   ModelPoseToWorld(estimate_model_, estimate_offset_, estimate_heading_, world);
   scorer.Score(std::span<const Pose>(candidates_.data(), 1), std::span<double>(costs_.data(), 1));
   info_.scored += 1;
   info_.estimate_cost = costs_[0];
-  const double scale = observation.cost_scale > 0 ? observation.cost_scale : 1.0;
   out.confidence = std::clamp(1.0 - info_.estimate_cost / scale, 0.0, 1.0);
   if (!std::isfinite(out.confidence)) out.confidence = 0;
   out.pose = world;
