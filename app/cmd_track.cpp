@@ -62,7 +62,7 @@ struct TrackArgs {
   int particles = 250;
   std::string levels = "all";
   std::uint64_t seed = 1;
-  int part_samples = 40;
+  int part_samples = 30;
   int refine_passes = 2;
   int polish = -1;  // pattern-search iterations; -1: 3 for silhouettes, 20 for landmarks (cheap to weigh)
   std::string score_size = "160x120";

@@ -88,8 +88,9 @@ TEST_F(TrackVideo, HeldOutWalkBelowTheBoundWhichTheMeanPoseMisses) {
   ASSERT_EQ(estimate.size(), truth.size());
   const Evaluation tracked = Evaluate(truth, estimate, nullptr);
   EXPECT_GE(tracked.tracked_percent, 98);
-  // Bound: this walk measured BOUND_MEASURED mm (scripts/track_accuracy.sh over 17 unseen
-  // segments: mean BOUND_MEAN mm); the mean pose gives MEAN_POSE_MEASURED mm.
+  // Bound: this walk (model of 10 dataset-2 walks) measured 56-59 mm; the 17 unseen
+  // oblique:45 segments of scripts/track_accuracy.sh (full dataset-2 model) 35-104 mm,
+  // mean 58.5; the mean pose gives 115 mm here. 70 mm leaves room for seed-to-seed spread.
   constexpr double kBoundMm = 70;
   std::printf("held-out walk, pelvis-aligned MPJPE: tracked %.1f mm\n", tracked.mpjpe_aligned_mm.mean);
   EXPECT_LT(tracked.mpjpe_aligned_mm.mean, kBoundMm);

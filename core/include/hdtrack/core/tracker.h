@@ -86,7 +86,7 @@ struct TrackerOptions {
   int particles = 250;                 // n (paper: about 250)
   TrackLevels levels = TrackLevels::All;
   std::uint64_t seed = 1;
-  int part_samples = 40;               // samples per part node in the refinement
+  int part_samples = 30;               // samples per part node in the refinement
   PartSampling part_sampling = PartSampling::Cluster;  // paper: from the clusters
   double part_local_scale = 0.3;       // AroundEstimate: estimate + scale * L_c z
   int refine_passes = 2;               // passes over the parts (paper: 1); later passes sample around
@@ -126,7 +126,7 @@ struct TrackerOptions {
   double heading_motion_pull = 0.1;    // per frame, headings move this share toward the motion heading
   // Placement refinement (beyond the paper): before the parts, samples of the
   // offset and heading around the estimate, weighed, fitness-weighted mean.
-  int placement_samples = 30;          // 0 disables
+  int placement_samples = 15;          // 0 disables
   // Polish (beyond the paper): after the refinement, pattern-search iterations on
   // the placement and then on each part in its eigenspace (0 disables); the first
   // step is polish_step x the eigenspace's spread along each axis.
