@@ -63,8 +63,8 @@ struct TrackArgs {
   std::string levels = "all";
   std::uint64_t seed = 1;
   int part_samples = 30;
-  int refine_passes = 2;
-  int polish = -1;  // pattern-search iterations; -1: 3 for silhouettes, 20 for landmarks (cheap to weigh)
+  int refine_passes = 1;
+  int polish = -1;  // pattern-search iterations; -1: 2 for silhouettes, 20 for landmarks (cheap to weigh)
   std::string score_size = "160x120";
   int threads = 2;
   double px_per_mm = 0;
@@ -158,7 +158,7 @@ TrackerOptions TrackerOptionsFrom(const TrackArgs& args) {
   options.seed = args.seed;
   options.part_samples = args.part_samples;
   options.refine_passes = args.refine_passes;
-  options.polish_iterations = args.polish >= 0 ? args.polish : (args.landmarks.empty() ? 3 : 20);
+  options.polish_iterations = args.polish >= 0 ? args.polish : (args.landmarks.empty() ? 2 : 20);
   options.stature_mm = args.stature_mm;
   ApplyTuning(args.tune, options);
   return options;
@@ -538,7 +538,7 @@ Command RegisterTrack(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cli->add_option("--polish", args->polish,
-                  "Pattern-search iterations on the placement and each part after the refinement (default 3 for "
+                  "Pattern-search iterations on the placement and each part after the refinement (default 2 for "
                   "silhouettes, 20 for landmarks)")
       ->check(CLI::Range(0, 100));
   cli->add_option("--score-size", args->score_size, "Resolution silhouettes are compared at")->capture_default_str();

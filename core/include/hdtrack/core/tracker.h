@@ -89,7 +89,7 @@ struct TrackerOptions {
   int part_samples = 30;               // samples per part node in the refinement
   PartSampling part_sampling = PartSampling::Cluster;  // paper: from the clusters
   double part_local_scale = 0.3;       // AroundEstimate: estimate + scale * L_c z
-  int refine_passes = 2;               // passes over the parts (paper: 1); later passes sample around
+  int refine_passes = 1;               // passes over the parts (paper: 1); later passes sample around
                                        // the estimate, the spread halving with each pass
   FitnessScale fitness_scale = FitnessScale::TargetEss;
   double c_spread = 0.25;              // Spread: C = c_spread * (median w - min w)
@@ -130,7 +130,7 @@ struct TrackerOptions {
   // Polish (beyond the paper): after the refinement, pattern-search iterations on
   // the placement and then on each part in its eigenspace (0 disables); the first
   // step is polish_step x the eigenspace's spread along each axis.
-  int polish_iterations = 3;
+  int polish_iterations = 2;
   double polish_step = 0.5;
   // Stature (beyond the paper).
   double stature_mm = 0;               // 0: estimated from the observations
