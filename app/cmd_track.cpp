@@ -20,6 +20,7 @@
 #include "hdtrack/core/log.h"
 #include "hdtrack/core/mocap.h"
 #include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/track_smoother.h"
 #include "hdtrack/core/tracker.h"
 #include "hdtrack/core/video.h"
 #include "hdtrack/render/overlay.h"
@@ -64,6 +65,7 @@ struct TrackArgs {
   std::uint64_t seed = 1;
   int part_samples = 30;
   int refine_passes = 1;
+  int smooth = 1;   // fixed-lag smoothing of the output, frames (0 = off)
   int polish = -1;  // pattern-search iterations; -1: 2 for silhouettes, 20 for landmarks (cheap to weigh)
   std::string score_size = "160x120";
   int threads = 2;
@@ -267,20 +269,40 @@ class OverlayWriter {
 };
 
 // The outputs every mode shares: the CSV (flushed per row), overlay, BVH poses.
+// The outputs every mode shares: the CSV (flushed per row), overlay, BVH poses, all fed
+// through the fixed-lag smoother (rows, and the frames the overlay draws them on, come
+// out `--smooth` frames late).
 struct Outputs {
+  explicit Outputs(int smooth_lag) : smoother(smooth_lag) {}
   std::unique_ptr<TrackCsvWriter> csv;
   std::unique_ptr<OverlayWriter> overlay;
+  TrackSmoother smoother;
+  std::deque<cv::Mat> pending_frames;  // overlay frames of the rows the smoother holds
   PoseSequence bvh_poses;  // kept only with --bvh: 432 bytes a frame
   bool want_bvh = false;
-  long rows = 0, ok = 0, lost = 0, no_person = 0;
+  long frames_in = 0;  // rows given to Add
+  long rows = 0, ok = 0, lost = 0, no_person = 0;  // rows written
 
   void Add(const TrackRow& row, const cv::Mat* frame) {
+    ++frames_in;
+    if (overlay) pending_frames.push_back(frame ? frame->clone() : cv::Mat());
+    if (const auto ready = smoother.Push(row)) Emit(*ready);
+  }
+  void Flush() {
+    for (const TrackRow& row : smoother.Flush()) Emit(row);
+  }
+
+ private:
+  void Emit(const TrackRow& row) {
     csv->Write(row);
     ++rows;
     ok += row.status == TrackStatus::Ok;
     lost += row.status == TrackStatus::Lost;
     no_person += row.status == TrackStatus::NoPerson;
-    if (overlay && frame) overlay->Write(*frame, row);
+    if (overlay) {
+      if (!pending_frames.front().empty()) overlay->Write(pending_frames.front(), row);
+      pending_frames.pop_front();
+    }
     if (want_bvh) bvh_poses.push_back(row.pose ? *row.pose : Pose::Constant(NAN));
   }
 };
@@ -317,6 +339,7 @@ void Report(const TrackArgs& args, const Outputs& outputs, const Timing& timing,
 }
 
 void Finish(const TrackArgs& args, Outputs& outputs, double fps) {
+  outputs.Flush();
   outputs.csv->Close();
   if (outputs.overlay) outputs.overlay->Close();
   if (outputs.want_bvh) {
@@ -373,7 +396,7 @@ int TrackSilhouettes(const TrackArgs& args) {
   Tracker tracker(model, options);
   if (ahead.heading) tracker.SetMotionHeadingHint(*ahead.heading);
 
-  Outputs outputs;
+  Outputs outputs(args.smooth);
   outputs.csv = std::make_unique<TrackCsvWriter>(args.out);
   if (!args.overlay.empty())
     outputs.overlay = std::make_unique<OverlayWriter>(args.overlay, fps, ImageProjection::Perspective(camera), &camera,
@@ -385,7 +408,7 @@ int TrackSilhouettes(const TrackArgs& args) {
                                                  : video.FrameCountHint());
   const auto start = Clock::now();
   cv::Mat frame;
-  while (!g_interrupted.load() && (args.max_frames <= 0 || outputs.rows < args.max_frames)) {
+  while (!g_interrupted.load() && (args.max_frames <= 0 || outputs.frames_in < args.max_frames)) {
     auto t = Clock::now();
     if (!video.Read(frame)) break;
     timing.decode += Seconds(t);
@@ -412,7 +435,7 @@ int TrackSilhouettes(const TrackArgs& args) {
     t = Clock::now();
     outputs.Add(RowFrom(index, fps, result), &frame);
     timing.output += Seconds(t);
-    progress.Update(outputs.rows);
+    progress.Update(outputs.frames_in);
   }
   const bool interrupted = g_interrupted.load();
   if (!interrupted && video.EndedEarly())
@@ -461,7 +484,7 @@ int TrackLandmarkFile(const TrackArgs& args) {
         track.push_back(origin->head<2>());
     if (const auto heading = HeadingFromTrack(track, 250)) tracker.SetMotionHeadingHint(*heading, !projection.IsParallel());
   }
-  Outputs outputs;
+  Outputs outputs(args.smooth);
   outputs.csv = std::make_unique<TrackCsvWriter>(args.out);
   outputs.want_bvh = !args.bvh.empty();
   const double overlay_stature = args.stature_mm > 0 ? args.stature_mm : tracker.ModelStatureMm();
@@ -476,7 +499,7 @@ int TrackLandmarkFile(const TrackArgs& args) {
   Progress progress("track", static_cast<long>(rows.size()));
   const auto start = Clock::now();
   for (const LandmarkRow& row : rows) {
-    if (g_interrupted.load() || (args.max_frames > 0 && outputs.rows >= args.max_frames)) break;
+    if (g_interrupted.load() || (args.max_frames > 0 && outputs.frames_in >= args.max_frames)) break;
     const cv::Mat* background = &canvas;
     if (video && outputs.overlay) {
       // The video frame of this landmark row (rows may skip frames).
@@ -496,7 +519,7 @@ int TrackLandmarkFile(const TrackArgs& args) {
     t = Clock::now();
     outputs.Add(RowFrom(row.frame, fps, result), background);
     timing.output += Seconds(t);
-    progress.Update(outputs.rows);
+    progress.Update(outputs.frames_in);
   }
   const bool interrupted = g_interrupted.load();
   progress.Finish();
@@ -541,6 +564,11 @@ Command RegisterTrack(CLI::App& app) {
                   "Pattern-search iterations on the placement and each part after the refinement (default 2 for "
                   "silhouettes, 20 for landmarks)")
       ->check(CLI::Range(0, 100));
+  cli->add_option("--smooth", args->smooth,
+                  "Smooth the output over this many frames either side (binomial weights; rows come out as many "
+                  "frames late; 0 = the raw per-frame estimates)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10));
   cli->add_option("--score-size", args->score_size, "Resolution silhouettes are compared at")->capture_default_str();
   cli->add_option("--threads", args->threads, "Scoring threads (one OSMesa context each)")->capture_default_str();
   cli->add_option("--landmarks", args->landmarks, "Track 2D landmarks (frame,<joint>_u,<joint>_v,...) instead of "

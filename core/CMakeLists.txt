@@ -14,6 +14,7 @@ add_library(hdtrack_core
   src/mocap.cpp
   src/bvh_export.cpp
   src/track_csv.cpp
+  src/track_smoother.cpp
   src/projection.cpp
   src/metrics.cpp
   src/landmark_scorer.cpp

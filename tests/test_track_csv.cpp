@@ -6,6 +6,7 @@
 
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/track_smoother.h"
 #include "test_support.h"
 
 namespace hdtrack {
@@ -245,6 +246,76 @@ TEST(LandmarksCsv, ReaderErrorsNameFileLineAndWhatWasExpected) {
   const std::string bad = dir / "bad.csv";
   WriteText(bad, "frame,head_u,head_v\n0,1,2\nx,1,2\n");
   ExpectError(ReadLandmarksCsv, bad, {":3:", "frame index"});
+}
+
+}  // namespace
+}  // namespace hdtrack
+
+namespace hdtrack {
+namespace {
+
+TrackRow SmootherRow(long frame, TrackStatus status, std::optional<Pose> pose) {
+  return {frame, frame / 30.0, status, 0.9, std::move(pose)};
+}
+
+TEST(TrackSmoother, RemovesAZigzagKeepsALineAndComesOutOneFrameLate) {
+  TrackSmoother smoother(1);
+  const Pose base = Pose::Constant(100), step = Pose::Constant(10);
+  std::vector<TrackRow> out;
+  for (long f = 0; f < 8; ++f) {
+    // A line plus a +-5 mm zigzag, the kind of jitter the smoother is for.
+    const Pose pose = base + f * step + Pose::Constant(f % 2 == 0 ? 5.0 : -5.0);
+    const auto ready = smoother.Push(SmootherRow(f, TrackStatus::Ok, pose));
+    EXPECT_EQ(ready.has_value(), f >= 1) << f;
+    if (ready) {
+      EXPECT_EQ(ready->frame, f - 1);
+      out.push_back(*ready);
+    }
+  }
+  for (const TrackRow& row : smoother.Flush()) out.push_back(row);
+  ASSERT_EQ(out.size(), 8u);
+  for (long f = 1; f < 7; ++f)  // (p - 1 + 2 p + p + 1) / 4: the line exactly, no zigzag
+    EXPECT_TRUE(out[f].pose->isApprox(base + f * step, 1e-12)) << f << "\n" << *out[f].pose;
+  // The ends use the neighbour they have: (2 p0 + p1) / 3.
+  const Pose first = (2 * (base + Pose::Constant(5)) + (base + step - Pose::Constant(5))) / 3;
+  EXPECT_TRUE(out[0].pose->isApprox(first, 1e-12));
+}
+
+TEST(TrackSmoother, NeverMixesAcrossLostOrNoPersonRows) {
+  TrackSmoother smoother(2);
+  std::vector<TrackRow> in = {
+      SmootherRow(0, TrackStatus::Ok, Pose::Constant(0)),      SmootherRow(1, TrackStatus::Ok, Pose::Constant(4)),
+      SmootherRow(2, TrackStatus::Lost, Pose::Constant(1000)), SmootherRow(3, TrackStatus::Ok, Pose::Constant(8)),
+      SmootherRow(4, TrackStatus::NoPerson, std::nullopt),     SmootherRow(6, TrackStatus::Ok, Pose::Constant(16)),
+      SmootherRow(7, TrackStatus::Ok, Pose::Constant(16)),
+  };
+  std::vector<TrackRow> out;
+  for (const TrackRow& row : in)
+    if (const auto ready = smoother.Push(row)) out.push_back(*ready);
+  for (const TrackRow& row : smoother.Flush()) out.push_back(row);
+  ASSERT_EQ(out.size(), in.size());
+  for (size_t i = 0; i < in.size(); ++i) {
+    EXPECT_EQ(out[i].frame, in[i].frame);
+    EXPECT_EQ(out[i].status, in[i].status);
+  }
+  // Frame 0 sees only frame 1 (frame 2 is lost): (6 * 0 + 4 * 4) / 10.
+  EXPECT_DOUBLE_EQ((*out[0].pose)(0, 0), 1.6);
+  EXPECT_DOUBLE_EQ((*out[1].pose)(0, 0), (4 * 0 + 6 * 4) / 10.0);
+  EXPECT_DOUBLE_EQ((*out[2].pose)(0, 0), 1000);  // lost rows pass unchanged
+  EXPECT_DOUBLE_EQ((*out[3].pose)(0, 0), 8);     // alone between a lost and a no_person row
+  EXPECT_FALSE(out[4].pose.has_value());
+  EXPECT_DOUBLE_EQ((*out[5].pose)(0, 0), 16);    // frame 5 is missing: 6 and 7 join, 3 does not
+  TrackSmoother ordered(1);
+  ordered.Push(SmootherRow(7, TrackStatus::Ok, Pose::Zero()));
+  EXPECT_THROW(ordered.Push(SmootherRow(7, TrackStatus::Ok, Pose::Zero())), Error) << "frames must increase";
+}
+
+TEST(TrackSmoother, LagZeroPassesRowsThrough) {
+  TrackSmoother smoother(0);
+  const auto ready = smoother.Push(SmootherRow(3, TrackStatus::Ok, Pose::Constant(7)));
+  ASSERT_TRUE(ready.has_value());
+  EXPECT_EQ(*ready->pose, Pose::Constant(7));
+  EXPECT_TRUE(smoother.Flush().empty());
 }
 
 }  // namespace
