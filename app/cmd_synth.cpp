@@ -199,9 +199,7 @@ void AddNoise(cv::Mat& frame, double sigma, unsigned seed, long index, cv::Mat& 
 // middle frame's heading when the pelvis moves less than 300 mm).
 void TurnToWalkAlongX(PoseSequence& poses) {
   const Eigen::Vector3d first = poses.front().col(J(Joint::Pelvis));
-  const Eigen::Vector2d travel = (poses.back().col(J(Joint::Pelvis)) - first).head<2>();
-  const double heading =
-      travel.norm() > 300 ? std::atan2(travel.y(), travel.x()) : PoseHeading(poses[poses.size() / 2]);
+  const double heading = WalkingHeading(poses, 300);
   const Eigen::Matrix3d turn = Eigen::AngleAxisd(-heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector3d pivot(first.x(), first.y(), 0);
   for (Pose& pose : poses) pose = (turn * (pose.colwise() - pivot)).colwise() + pivot;

@@ -593,6 +593,12 @@ double PoseHeading(const Pose& pose) {
   return std::atan2(-left.x(), left.y());
 }
 
+double WalkingHeading(std::span<const Pose> poses, double min_travel_mm) {
+  const Eigen::Vector2d travel = (poses.back().col(J(Joint::Pelvis)) - poses.front().col(J(Joint::Pelvis))).head<2>();
+  if (travel.norm() >= min_travel_mm) return std::atan2(travel.y(), travel.x());
+  return PoseHeading(poses[poses.size() / 2]);
+}
+
 Eigen::Matrix3d HeadingRotation(double heading) {
   return Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }

@@ -458,7 +458,16 @@ void Tracker::RefinePart(int node_index, PoseScorer& scorer, int pass) {
       r.noalias() += local_scale * (mixture.CholeskyFactor(c) * z_.head(dims));
     }
   }
-  // Each part sample composed into the whole-body estimate, weighed as a whole body.
+  WeighPartSamples(node, samples, count, scorer);
+  ComputeFitness(count);
+  sample_.resize(dims);
+  sample_.noalias() = samples * fitness_.head(count);
+  node.ReconstructIntoPose(sample_, estimate_model_);
+}
+
+// The first `count` columns of `samples` (coordinates in `node`'s eigenspace), each
+// composed into the whole-body estimate and placed, weighed as whole bodies into costs_.
+void Tracker::WeighPartSamples(const ModelNode& node, const Eigen::MatrixXd& samples, int count, PoseScorer& scorer) {
   for (int s = 0; s < count; ++s) {
     scratch_pose_ = estimate_model_;
     node.ReconstructIntoPose(samples.col(s), scratch_pose_);
@@ -466,10 +475,6 @@ void Tracker::RefinePart(int node_index, PoseScorer& scorer, int pass) {
   }
   scorer.Score(std::span<const Pose>(candidates_.data(), count), std::span<double>(costs_.data(), count));
   info_.scored += count;
-  ComputeFitness(count);
-  sample_.resize(dims);
-  sample_.noalias() = samples * fitness_.head(count);
-  node.ReconstructIntoPose(sample_, estimate_model_);
 }
 
 // Beyond the paper: a deterministic pattern search from the refined estimate in
@@ -492,16 +497,9 @@ void Tracker::PolishPart(int node_index, PoseScorer& scorer) {
       samples.col(2 + 2 * k) = centre;
       samples(k, 2 + 2 * k) -= steps[k];
     }
-    for (int s = 0; s < count; ++s) {
-      scratch_pose_ = estimate_model_;
-      node.ReconstructIntoPose(samples.col(s), scratch_pose_);
-      ModelPoseToWorld(scratch_pose_, estimate_offset_, estimate_heading_, candidates_[s]);
-    }
-    scorer.Score(std::span<const Pose>(candidates_.data(), count), std::span<double>(costs_.data(), count));
-    info_.scored += count;
+    WeighPartSamples(node, samples, count, scorer);
     int best = 0;
-    for (int s = 1; s < count; ++s)
-      if (costs_[s] < costs_[best]) best = s;
+    costs_.head(count).minCoeff(&best);  // the first of equal minima: the centre wins ties
     if (best == 0)
       steps *= 0.5;
     else
@@ -535,8 +533,7 @@ void Tracker::PolishPlacement(PoseScorer& scorer) {
                  std::span<double>(costs_.data(), kPlacementPolishCandidates));
     info_.scored += kPlacementPolishCandidates;
     int best = 0;
-    for (int s = 1; s < kPlacementPolishCandidates; ++s)
-      if (costs_[s] < costs_[best]) best = s;
+    costs_.head(kPlacementPolishCandidates).minCoeff(&best);
     if (best == 0) {
       steps *= 0.5;
     } else {

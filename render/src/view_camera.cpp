@@ -69,13 +69,8 @@ ViewPlacement PlaceViewCamera(double angle_deg, std::span<const Pose> poses, int
   ViewPlacement placement;
   // Walking direction and the centre of the pelvis track.
   const Eigen::Vector2d start = poses.front().col(J(Joint::Pelvis)).head<2>();
-  const Eigen::Vector2d travel = poses.back().col(J(Joint::Pelvis)).head<2>() - start;
-  if (travel.norm() >= 0.3 * stature) {
-    placement.walk_direction = travel.normalized();
-  } else {
-    const double heading = PoseHeading(poses[poses.size() / 2]);
-    placement.walk_direction = Eigen::Vector2d(std::cos(heading), std::sin(heading));
-  }
+  const double heading = WalkingHeading(poses, 0.3 * stature);
+  placement.walk_direction = Eigen::Vector2d(std::cos(heading), std::sin(heading));
   Eigen::Vector2d low = start, high = start;
   for (const Pose& pose : poses) {
     low = low.cwiseMin(pose.col(J(Joint::Pelvis)).head<2>());

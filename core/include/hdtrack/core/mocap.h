@@ -207,6 +207,10 @@ PoseSequence ResamplePoses(const PoseSequence& poses, double source_fps, double 
 // Yaw (radians, (-pi, pi]) of the body's forward direction in the world xy plane,
 // see the heading definition at the top of this file.
 double PoseHeading(const Pose& pose);
+// Yaw of the walking direction of a sequence: the pelvis displacement from the first to
+// the last pose in the ground plane, or the middle pose's PoseHeading when the pelvis
+// travels less than min_travel_mm. `poses` must not be empty.
+double WalkingHeading(std::span<const Pose> poses, double min_travel_mm);
 // Rotation about z by `heading` (counter-clockwise seen from above).
 Eigen::Matrix3d HeadingRotation(double heading);
 // Body-centred: pelvis at the origin, facing +x, z up:

@@ -203,6 +203,7 @@ class Tracker {
   void UpdateVelocity();
   void RefinePart(int node_index, PoseScorer& scorer, int pass);
   void RefinePlacement(PoseScorer& scorer);
+  void WeighPartSamples(const ModelNode& node, const Eigen::MatrixXd& samples, int count, PoseScorer& scorer);
   void PolishPart(int node_index, PoseScorer& scorer);
   void PolishPlacement(PoseScorer& scorer);
   void Polish(PoseScorer& scorer);
