@@ -46,6 +46,7 @@ struct SynthArgs {
   double px_per_mm = 0.1;
   double fps = 30, stature_mm = 0, noise = 0, texture = 0.15, mocap_scale = 0, shadow_darkness = 0.5;
   bool shadow = false;
+  std::string clothes = "parts";
   unsigned seed = 1;
   int frames = 0, skip_frames = 0, antialias = 2;
 };
@@ -266,6 +267,9 @@ int RunSynth(const SynthArgs& args) {
   shading.texture = args.texture;
   shading.texture_seed = args.seed;
   shading.supersampling = args.antialias;
+  shading.colours = render::ClothesColours(args.clothes == "symmetric" ? render::Clothes::Symmetric
+                                           : args.clothes == "plain"   ? render::Clothes::Plain
+                                                                       : render::Clothes::Parts);
   render::BodyShape shape;
   shape.stature_mm = stature;
   render::ShadedRenderer renderer(camera, shape, shading);
@@ -366,6 +370,11 @@ Command RegisterSynth(CLI::App& app) {
   cli->add_option("--texture", args->texture, "Surface texture contrast on the figure (0 = flat colours)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  cli->add_option("--clothes", args->clothes,
+                  "Figure colours: parts (each part its own colour), symmetric (left and right limbs alike) or "
+                  "plain (one colour)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"parts", "symmetric", "plain"}));
   cli->add_flag("--shadow", args->shadow, "Cast a shadow on the ground z = 0");
   cli->add_option("--shadow-darkness", args->shadow_darkness, "Share of light the shadow removes")
       ->capture_default_str()

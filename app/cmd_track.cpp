@@ -68,6 +68,7 @@ struct TrackArgs {
   int smooth = 1;   // fixed-lag smoothing of the output, frames (0 = off)
   int polish = -1;  // pattern-search iterations; -1: 2 for silhouettes, 20 for landmarks (cheap to weigh)
   std::string score_size = "160x120";
+  double colour_weight = 20;  // colour-layout term of the silhouette cost (0 = binary silhouettes only)
   int threads = 2;
   double px_per_mm = 0;
   std::vector<double> origin_px = {0, 0};
@@ -388,7 +389,7 @@ int TrackSilhouettes(const TrackArgs& args) {
   const double fps = args.fps > 0 ? args.fps : (video.Fps() > 0 ? video.Fps() : 30.0);
 
   render::SilhouetteScorer silhouettes(camera, render::BodyShape{stature}, score_size.width, score_size.height,
-                                       args.threads);
+                                       {.threads = args.threads, .colour_weight = args.colour_weight});
   Timing timing;
   TimedScorer scorer(silhouettes, timing);
   TrackerOptions options = TrackerOptionsFrom(args);
@@ -424,6 +425,7 @@ int TrackSilhouettes(const TrackArgs& args) {
         if (std::isfinite(cue->apparent_stature_mm)) observation.stature_mm = cue->apparent_stature_mm;
       }
       silhouettes.SetForeground(segmented.foreground);
+      if (args.colour_weight > 0) silhouettes.SetColour(frame);
       observation.cost_scale = std::max(1, cv::countNonZero(silhouettes.ScoringForeground()));
     }
     timing.segment += Seconds(t);
@@ -570,6 +572,11 @@ Command RegisterTrack(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0, 10));
   cli->add_option("--score-size", args->score_size, "Resolution silhouettes are compared at")->capture_default_str();
+  cli->add_option("--colour-weight", args->colour_weight,
+                  "Weight of the colour-layout term: each rendered body part should cover pixels of one colour "
+                  "(chromaticity scatter per part, in pixels; 0 = binary silhouettes only)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cli->add_option("--threads", args->threads, "Scoring threads (one OSMesa context each)")->capture_default_str();
   cli->add_option("--landmarks", args->landmarks, "Track 2D landmarks (frame,<joint>_u,<joint>_v,...) instead of "
                                                   "silhouettes; --video is then optional (overlay background)")

@@ -11,8 +11,13 @@
 #      280 px tall with every frame in view (a longer walk makes synth pull the camera
 #      back, or use a telephoto lens at 45 degrees).
 #   bash scripts/track_accuracy.sh [OUT_DIR]        (after a release build)
+#   The figure wears `synth --clothes parts` (every body part its own colour) and
+#   `--clothes symmetric` (left and right limbs alike, as most clothes are): the
+#   colour-layout term of the silhouette cost can use the occlusion of one leg by the
+#   other only when they differ.
 # Environment: FRAMES (60), STARTS ("30 120"), PARTICLES (250), NOISE (2), SEEDS ("1"), WALKS (file list),
-# VIEWS ("side oblique:45"), MODES ("landmarks silhouettes").
+# VIEWS ("side oblique:45"), MODES ("landmarks silhouettes"), CLOTHES ("parts symmetric"),
+# TRACK_ARGS (more `track` options, e.g. "--colour-weight 0").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=$(realpath "${HDTRACK:-build/release/app/hdtrack}")
@@ -25,6 +30,8 @@ noise=${NOISE:-2}
 seeds=${SEEDS:-1}
 views=${VIEWS:-side oblique:45}
 modes=${MODES:-landmarks silhouettes}
+clothes_list=${CLOTHES:-parts symmetric}
+read -r -a track_args <<< "${TRACK_ARGS:-}"
 [ -x "$bin" ] || { echo "build first: cmake --preset release && cmake --build --preset release" >&2; exit 1; }
 d1=$data/mocap/bandai-namco/dataset-1
 default_walks=""
@@ -68,25 +75,27 @@ for walk in $walks; do
     done
   fi
   if [[ " $modes " == *" silhouettes "* ]]; then
+    for clothes in $clothes_list; do
     for view in $views; do
       for start in $starts; do
-        dir=$out/$name/${view/:/}-$start
+        dir=$out/$name/$clothes-${view/:/}-$start
         mkdir -p "$dir"
         "$bin" -q synth --mocap "$walk" --view "$view" --size 640x480 --skip-frames "$start" --frames "$frames" \
-          --noise "$noise" --out "$dir/video.mp4" --truth "$dir/truth.csv" --camera-out "$dir/camera.yml" \
+          --noise "$noise" --clothes "$clothes" --out "$dir/video.mp4" --truth "$dir/truth.csv" --camera-out "$dir/camera.yml" \
           --background-out "$dir/background.png" 2> "$dir/synth.log" ||
           { echo "skip $name from frame $start: $(tail -1 "$dir/synth.log")" >&2; rm -rf "$dir"; continue; }
         for levels in all root; do
           for seed in $seeds; do
             "$bin" -q track --video "$dir/video.mp4" --camera "$dir/camera.yml" --model "$model" \
               --background "$dir/background.png" --particles "$particles" --levels "$levels" --seed "$seed" \
-              --out "$dir/track-$levels-$seed.csv"
+              --out "$dir/track-$levels-$seed.csv" "${track_args[@]}"
             line=$("$bin" eval --truth "$dir/truth.csv" --estimate "$dir/track-$levels-$seed.csv" \
               --camera "$dir/camera.yml" | summarise)
-            echo "$name-$start ${view/:/} $levels $seed $line" | tee -a "$results"
+            echo "$name-$start $clothes-${view/:/} $levels $seed $line" | tee -a "$results"
           done
         done
       done
+    done
     done
   fi
 done

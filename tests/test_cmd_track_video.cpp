@@ -88,9 +88,10 @@ TEST_F(TrackVideo, HeldOutWalkBelowTheBoundWhichTheMeanPoseMisses) {
   ASSERT_EQ(estimate.size(), truth.size());
   const Evaluation tracked = Evaluate(truth, estimate, nullptr);
   EXPECT_GE(tracked.tracked_percent, 98);
-  // Bound: this walk (model of 10 dataset-2 walks) measured 56-59 mm; the 17 unseen
-  // oblique:45 segments of scripts/track_accuracy.sh (full dataset-2 model) 35-104 mm,
-  // mean 58.5; the mean pose gives 115 mm here. 70 mm leaves room for seed-to-seed spread.
+  // Bound: this walk (model of 10 dataset-2 walks) measured 56-59 mm with binary
+  // silhouettes, 52.8 mm with the colour-layout term; the 17 unseen oblique:45 segments
+  // of scripts/track_accuracy.sh (full dataset-2 model) 28-104 mm, mean 52; the mean
+  // pose gives 115 mm here. 70 mm leaves room for seed-to-seed spread.
   constexpr double kBoundMm = 70;
   std::printf("held-out walk, pelvis-aligned MPJPE: tracked %.1f mm\n", tracked.mpjpe_aligned_mm.mean);
   EXPECT_LT(tracked.mpjpe_aligned_mm.mean, kBoundMm);
@@ -148,6 +149,36 @@ TEST_F(TrackVideo, TwentyEmptyFramesAreNoPersonRowsThenTrackingResumes) {
       Evaluate(after_truth, MeanPoseTrack(LoadModel(*dir_ / "model.hdm"), after_estimate), nullptr).mpjpe_aligned_mm.mean;
   std::printf("after the gap: tracked %.1f mm, mean pose %.1f mm\n", after, mean_pose);
   EXPECT_LT(after, 0.9 * mean_pose);
+}
+
+// From the side a walker and its mirror image (the other leg nearer) cast the same
+// binary silhouette; which leg covers the other does differ, and the colour-layout
+// term sees it when the legs differ in colour (synth's default clothes).
+// masculinity_001 from frame 30 measured 100.8 mm with binary silhouettes (the wrong
+// leg in front most of the time) and 29.2 mm with the colour term.
+TEST_F(TrackVideo, FromTheSideTheColourLayoutTellsWhichLegIsNearer) {
+  const fs::path walk = test::SharedData() / "mocap/bandai-namco/dataset-1/dataset-1_walk_masculinity_001.bvh";
+  if (!fs::exists(walk)) GTEST_SKIP() << walk << " not found";
+  const std::string side = *dir_ / "side";
+  ASSERT_EQ(test::RunHdtrack("-q synth --mocap " + walk.string() +
+                                 " --view side --size 640x480 --skip-frames 30 --frames 60 --noise 2 --out " + side +
+                                 ".mp4 --truth " + side + "-truth.csv --camera-out " + side + ".yml --background-out " +
+                                 side + ".png",
+                             side + "-synth.log"),
+            0)
+      << ReadAll(side + "-synth.log");
+  auto track = [&](const std::string& extra) {
+    const std::string out = side + "-track.csv";
+    const std::string args = "-q track --video " + side + ".mp4 --camera " + side + ".yml --model " +
+                             (*dir_ / "model.hdm") + " --background " + side + ".png --out " + out + " " + extra;
+    EXPECT_EQ(test::RunHdtrack(args, side + "-track.log"), 0) << ReadAll(side + "-track.log");
+    return Evaluate(ReadTrackCsv(side + "-truth.csv"), ReadTrackCsv(out), nullptr).mpjpe_aligned_mm.mean;
+  };
+  const double binary = track("--colour-weight 0"), coloured = track("");
+  std::printf("side view, pelvis-aligned MPJPE: binary silhouettes %.1f mm, with the colour layout %.1f mm\n", binary,
+              coloured);
+  EXPECT_LT(coloured, 45);
+  EXPECT_GT(binary, 1.6 * coloured);
 }
 
 }  // namespace

@@ -12,7 +12,9 @@
 #include "hdtrack/render/body_model.h"
 #include "hdtrack/render/mesh.h"
 #include "hdtrack/render/outline.h"
+#include "hdtrack/render/shaded.h"
 #include "hdtrack/render/silhouette.h"
+#include "scoring_workers.h"
 #include "walk_poses.h"
 
 namespace hdtrack::render {
@@ -388,6 +390,128 @@ TEST_F(ScorerTest, RejectsMasksOfTheWrongSizeOrType) {
   std::vector<Pose> candidates(3, truth);
   std::vector<double> costs(2);
   EXPECT_THROW(scorer.Score(candidates, costs), Error);
+}
+
+
+// ---- The colour-layout term ----
+
+TEST(ColourScatter, SumsEachPartsChromaticityScatterAboutItsOwnMean) {
+  // 4 x 2 scoring pixels; labels 0 = background. Pixel (1, 1) is outside the foreground.
+  const uint8_t labels[2][4] = {{1, 1, 2, 2}, {1, 5, 2, 0}};
+  const uint8_t foreground[8] = {255, 255, 255, 255, 255, 0, 255, 255};
+  const uint8_t chroma[16] = {10, 0, 20, 0, 100, 50, 100, 50,  // row 0: (a, b) per pixel
+                              30, 0, 77, 77, 100, 80, 9, 9};   // row 1
+  const uint8_t* rows[2] = {labels[0], labels[1]};
+  // Part 1: a = 10, 20, 30 (b = 0): scatter 200. Part 2: b = 50, 50, 80: scatter 600.
+  // Part 5 is outside the foreground, the last pixel is background: neither counts.
+  EXPECT_DOUBLE_EQ(ColourScatter(rows, foreground, chroma, 4, ColourBox{0, 0, 4, 2}), 800.0 / (255.0 * 255.0));
+  // Only the pixels within the box count: part 1 keeps a = 10, 30, part 2 b = 50, 80.
+  EXPECT_DOUBLE_EQ(ColourScatter(rows, foreground, chroma, 4, ColourBox{0, 0, 3, 2}),
+                   (200.0 + 450.0) / (255.0 * 255.0));
+  EXPECT_EQ(ColourScatter(rows, foreground, chroma, 4, ColourBox{}), 0.0);
+}
+
+TEST(CountZeroMismatch, CountsBytesWhereExactlyOneIsZero) {
+  std::vector<uint8_t> a(53), b(53);  // 3 SIMD blocks and a tail
+  long expected = 0;
+  for (int i = 0; i < 53; ++i) {
+    a[i] = static_cast<uint8_t>((i * 7) % 4 == 0 ? 0 : i % 6);
+    b[i] = static_cast<uint8_t>(i % 3 == 0 ? 0 : 255);
+    expected += (a[i] == 0) != (b[i] == 0);
+  }
+  EXPECT_GT(expected, 10);
+  EXPECT_EQ(CountZeroMismatch(a.data(), b.data(), 53), expected);
+  EXPECT_EQ(CountZeroMismatch(a.data(), a.data(), 53), 0);
+}
+
+class ColourTermTest : public ScorerTest {
+ protected:
+  // The walker heading along +x, seen from its side, rendered with one colour per part
+  // (synth's palette) over a grey scene; `mirror` is its reflection in the plane of its
+  // walk: the same binary silhouette but for perspective, the other leg and arm nearer.
+  Pose side_on = test::WalkingPose(0.25, 0.0, 40, 0);
+  Pose mirror = Mirrored(side_on);
+  cv::Mat frame = ShadedFrame(side_on);
+  cv::Mat mask = RenderSilhouette(camera, shape, side_on);
+
+  static Pose Mirrored(const Pose& pose) {
+    Pose out = pose;
+    out.row(1) = 2 * pose(1, J(Joint::Pelvis)) - pose.row(1).array();
+    return out;
+  }
+  cv::Mat ShadedFrame(const Pose& pose) const {
+    ShadedRenderer renderer(camera, shape);
+    ShadedLayers layers;
+    renderer.Render(pose, layers);
+    cv::Mat out;
+    ShadedRenderer::Composite(cv::Mat(camera.height, camera.width, CV_8UC3, cv::Scalar(128, 128, 128)), layers, 0, out);
+    return out;
+  }
+};
+
+TEST_F(ColourTermTest, OnAFrameOfOneColourCostsAreTheSilhouettesAlone) {
+  SilhouetteScorer plain(camera, shape, 160, 120, 2);
+  SilhouetteScorer coloured(camera, shape, 160, 120, {.threads = 2, .colour_weight = 50});
+  plain.SetForeground(mask);
+  coloured.SetForeground(mask);
+  coloured.SetColour(cv::Mat(camera.height, camera.width, CV_8UC3, cv::Scalar(30, 200, 90)));
+  std::vector<Pose> candidates = test::CandidateBatch(37, 9);
+  candidates.push_back(side_on);
+  std::vector<double> a(candidates.size()), b(candidates.size());
+  plain.Score(candidates, a);
+  coloured.Score(candidates, b);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(coloured.ColourWeight(), 50);
+}
+
+TEST_F(ColourTermTest, TheNearerPartsOcclusionSeparatesAWalkerFromItsMirrorImage) {
+  SilhouetteScorer plain(camera, shape, 160, 120, 2);
+  SilhouetteScorer coloured(camera, shape, 160, 120, {.threads = 2, .colour_weight = 1});
+  plain.SetForeground(mask);
+  coloured.SetForeground(mask);
+  coloured.SetColour(frame);
+  const std::vector<Pose> candidates = {side_on, mirror};
+  std::vector<double> silhouette(2), total(2);
+  plain.Score(candidates, silhouette);
+  coloured.Score(candidates, total);
+  const double scatter_truth = total[0] - silhouette[0], scatter_mirror = total[1] - silhouette[1];
+  // With the mirror image the far leg and arm are drawn over the near ones' pixels, so
+  // those parts each cover two colours.
+  RecordProperty("scatter_truth", std::to_string(scatter_truth));
+  RecordProperty("scatter_mirror", std::to_string(scatter_mirror));
+  EXPECT_GT(scatter_mirror, 1.5 * scatter_truth);
+  EXPECT_GT(scatter_mirror - scatter_truth, 0.5);  // in pixels of cost at colour_weight 1
+}
+
+TEST_F(ColourTermTest, SameCostsWhateverTheWorkers) {
+  const std::vector<Pose> candidates = test::CandidateBatch(300, 13);
+  using Options = SilhouetteScorer::Options;
+  SilhouetteScorer one(camera, shape, 160, 120, Options{.threads = 1, .processes = false, .colour_weight = 10});
+  SilhouetteScorer processes(camera, shape, 160, 120, Options{.threads = 2, .tiles_x = 3, .colour_weight = 10});
+  ASSERT_TRUE(processes.UsesProcesses());
+  std::vector<double> a(candidates.size()), b(candidates.size()), silhouettes(candidates.size());
+  for (SilhouetteScorer* scorer : {&one, &processes}) {
+    scorer->SetForeground(mask);
+    scorer->SetColour(frame);
+  }
+  one.Score(candidates, a);
+  processes.Score(candidates, b);
+  EXPECT_EQ(a, b);
+  SilhouetteScorer plain(camera, shape, 160, 120, 1);
+  plain.SetForeground(mask);
+  plain.Score(candidates, silhouettes);
+  int larger = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_GE(a[i], silhouettes[i]);
+    larger += a[i] > silhouettes[i];
+  }
+  EXPECT_GT(larger, 250);  // the term is there
+}
+
+TEST_F(ColourTermTest, RejectsFramesOfTheWrongSizeOrType) {
+  SilhouetteScorer scorer(camera, shape, 160, 120, {.threads = 1, .colour_weight = 1});
+  EXPECT_THROW(scorer.SetColour(cv::Mat::zeros(240, 320, CV_8UC3)), Error);
+  EXPECT_THROW(scorer.SetColour(cv::Mat::zeros(camera.height, camera.width, CV_8UC1)), Error);
 }
 
 }  // namespace

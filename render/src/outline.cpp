@@ -139,8 +139,20 @@ void OutlineProjector::AddSphere(const Sphere& sphere, Outlines& out) const {
 }
 
 void OutlineProjector::Project(const BodyGeometry& body, Outlines& out) const {
-  for (const Cone& cone : body.cones) AddCone(cone, out);
+  auto label = [&](Part part, const Eigen::Vector3d& centre, int before) {
+    if (out.Count() == before) return;  // not drawn
+    out.parts.push_back(static_cast<uint8_t>(part));
+    out.depths.push_back(static_cast<float>(camera_.ToCamera(centre).z()));
+  };
+  for (int i = 0; i < kNumCones; ++i) {
+    const Cone& cone = body.cones[i];
+    const int before = out.Count();
+    AddCone(cone, out);
+    label(BodyPiecePart(static_cast<BodyPiece>(i)), 0.5 * (cone.p0 + cone.p1), before);
+  }
+  const int before = out.Count();
   AddSphere(body.head, out);
+  label(Part::TorsoHead, body.head.centre, before);
 }
 
 }  // namespace hdtrack::render

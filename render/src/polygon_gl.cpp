@@ -14,15 +14,21 @@ namespace {
 // identically in every tile (the scissor box keeps it inside its tile).
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec2 position;
+layout(location = 1) in float value;
 uniform float inverse_extent;
-void main() { gl_Position = vec4(position * inverse_extent, 0.0, 1.0); }
+flat out float pixel_value;
+void main() {
+  gl_Position = vec4(position * inverse_extent, 0.0, 1.0);
+  pixel_value = value;
+}
 )";
 
 // Vertices are snapped to the rasteriser's 1/256-pixel grid on the CPU (see above).
 float Snap(float x) { return std::nearbyint(x * 256.0f) * (1.0f / 256.0f); }
 constexpr const char* kFragmentShader = R"(#version 330 core
+flat in float pixel_value;
 out float coverage;
-void main() { coverage = 1.0; }
+void main() { coverage = pixel_value; }
 )";
 
 }  // namespace
@@ -37,8 +43,11 @@ PolygonRendererGl::PolygonRendererGl(int tile_width, int tile_height, int tiles_
   glBindVertexArray(vao_);
   glGenBuffers(1, &vbo_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, kVertexFloats * sizeof(float), nullptr);
   glEnableVertexAttribArray(0);
+  glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, kVertexFloats * sizeof(float),
+                        reinterpret_cast<const void*>(2 * sizeof(float)));
+  glEnableVertexAttribArray(1);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);
@@ -46,7 +55,8 @@ PolygonRendererGl::PolygonRendererGl(int tile_width, int tile_height, int tiles_
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glClearColor(0, 0, 0, 0);
   pixels_.resize(static_cast<size_t>(fb_.width) * fb_.height);
-  vertices_.reserve(1 << 16);
+  vertices_.reserve(3 << 16);
+  order_.reserve(64);
   tile_first_.resize(Tiles());
   tile_count_.resize(Tiles());
   gl::CheckError("silhouette renderer set-up");
@@ -59,8 +69,17 @@ PolygonRendererGl::~PolygonRendererGl() {
   fb_.Destroy();
 }
 
-void PolygonRendererGl::AppendTriangles(const Outlines& body, bool star_fans) {
-  for (int p = 0; p < body.Count(); ++p) {
+void PolygonRendererGl::AppendTriangles(const Outlines& body, bool star_fans, bool labelled) {
+  // Labelled: each polygon's value is its part (byte = Part), drawn far to near so that
+  // the nearer part covers the farther (GL writes a draw's triangles in order).
+  const int polygons = body.Count();
+  labelled = labelled && static_cast<int>(body.parts.size()) == polygons;
+  order_.resize(polygons);
+  for (int p = 0; p < polygons; ++p) order_[p] = p;
+  if (labelled)
+    std::sort(order_.begin(), order_.end(), [&](int a, int b) { return body.depths[a] > body.depths[b]; });
+  for (int p : order_) {
+    const float value = labelled ? static_cast<float>(body.parts[p]) / 255.0f : 1.0f;
     const Eigen::Vector2f* pts = body.points.data() + body.Begin(p);
     const int n = body.End(p) - body.Begin(p);
     if (n < 3) continue;
@@ -76,19 +95,19 @@ void PolygonRendererGl::AppendTriangles(const Outlines& body, bool star_fans) {
     for (int i = first; i < last; ++i) {
       const Eigen::Vector2f& a = pts[i];
       const Eigen::Vector2f& b = pts[(i + 1) % n];
-      vertices_.insert(vertices_.end(),
-                       {Snap(pivot.x()), Snap(pivot.y()), Snap(a.x()), Snap(a.y()), Snap(b.x()), Snap(b.y())});
+      vertices_.insert(vertices_.end(), {Snap(pivot.x()), Snap(pivot.y()), value, Snap(a.x()), Snap(a.y()), value,
+                                         Snap(b.x()), Snap(b.y()), value});
     }
   }
 }
 
-void PolygonRendererGl::Draw(std::span<const Outlines* const> bodies, bool star_fans) {
+void PolygonRendererGl::Draw(std::span<const Outlines* const> bodies, bool star_fans, bool labelled) {
   vertices_.clear();
   const int count = std::min<int>(static_cast<int>(bodies.size()), Tiles());
   for (int i = 0; i < count; ++i) {
-    tile_first_[i] = static_cast<int>(vertices_.size() / 2);
-    AppendTriangles(*bodies[i], star_fans);
-    tile_count_[i] = static_cast<int>(vertices_.size() / 2) - tile_first_[i];
+    tile_first_[i] = static_cast<int>(vertices_.size() / kVertexFloats);
+    AppendTriangles(*bodies[i], star_fans, labelled);
+    tile_count_[i] = static_cast<int>(vertices_.size() / kVertexFloats) - tile_first_[i];
   }
   glBindFramebuffer(GL_FRAMEBUFFER, fb_.fbo);
   glUseProgram(program_);

@@ -39,6 +39,47 @@ long SadBytes(const uint8_t* a, const uint8_t* b, int n) {
   return total;
 }
 
+long CountZeroMismatch(const uint8_t* a, const uint8_t* b, int n) {
+  const __m128i zero = _mm_setzero_si128();
+  __m128i sum = zero;
+  int i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m128i za = _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a + i)), zero);
+    const __m128i zb = _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b + i)), zero);
+    sum = _mm_add_epi64(sum, _mm_sad_epu8(_mm_xor_si128(za, zb), zero));  // 255 per mismatch
+  }
+  long total = (_mm_cvtsi128_si64(sum) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(sum, sum))) / 255;
+  for (; i < n; ++i) total += (a[i] == 0) != (b[i] == 0);
+  return total;
+}
+
+double ColourScatter(const uint8_t* const* label_rows, const uint8_t* foreground, const uint8_t* chroma, int width,
+                     const ColourBox& box) {
+  constexpr int kLabels = kNumParts;  // 0 (unused) .. 5
+  std::int64_t n[kLabels] = {}, sum_a[kLabels] = {}, sum_b[kLabels] = {}, sum_sq[kLabels] = {};
+  for (int r = box.y0; r < box.y1; ++r) {
+    const uint8_t* labels = label_rows[r];
+    const uint8_t* fg = foreground + static_cast<size_t>(r) * width;
+    const uint8_t* c = chroma + 2 * static_cast<size_t>(r) * width;
+    for (int x = box.x0; x < box.x1; ++x) {
+      const int l = labels[x];
+      if (l == 0 || l >= kLabels || fg[x] == 0) continue;
+      const int a = c[2 * x], b = c[2 * x + 1];
+      ++n[l];
+      sum_a[l] += a;
+      sum_b[l] += b;
+      sum_sq[l] += a * a + b * b;
+    }
+  }
+  // sum |c - mean|^2 = sum |c|^2 - |sum c|^2 / n
+  double scatter = 0;
+  for (int l = 1; l < kLabels; ++l)
+    if (n[l] > 0)
+      scatter += static_cast<double>(sum_sq[l]) -
+                 (static_cast<double>(sum_a[l]) * sum_a[l] + static_cast<double>(sum_b[l]) * sum_b[l]) / n[l];
+  return scatter / (255.0 * 255.0);
+}
+
 int BlockSize(int count, int workers, int tiles) {
   const int rounds = (count + workers * tiles - 1) / (workers * tiles);  // framebuffers per worker
   const int blocks = std::max(1, rounds * workers);
@@ -54,13 +95,17 @@ struct ScoringWorker::State {
     for (Outlines& o : outlines) {
       o.points.reserve(4096);
       o.starts.reserve(64);
+      o.parts.reserve(64);
+      o.depths.reserve(64);
     }
+    label_rows.resize(setup.height);
   }
   gl::Context context;  // first: made current before, and outliving, the renderer
   PolygonRendererGl renderer;
   std::vector<BodyGeometry> bodies;
   std::vector<Outlines> outlines;
   std::vector<const Outlines*> outline_ptrs;
+  std::vector<const uint8_t*> label_rows;  // one tile's rows
 };
 
 ScoringWorker::ScoringWorker(const ScoringSetup& setup) : state_(std::make_unique<State>(setup)) {}
@@ -74,6 +119,7 @@ void ScoringWorker::ScoreBlocks(const ScoringSetup& setup, const ScoringBatch& b
   s.context.MakeCurrent();
   const int block = std::clamp(batch.block, 1, s.renderer.Tiles());
   const bool star = setup.projector.Distorted();
+  const bool colour = setup.colour_weight > 0 && batch.chroma != nullptr;
   Pose pose;
   for (int begin = batch.next->fetch_add(block); begin < batch.count; begin = batch.next->fetch_add(block)) {
     const int count = std::min(block, batch.count - begin);
@@ -84,12 +130,24 @@ void ScoringWorker::ScoreBlocks(const ScoringSetup& setup, const ScoringBatch& b
       setup.projector.Project(s.bodies[k], s.outlines[k]);
       s.outline_ptrs[k] = &s.outlines[k];
     }
-    s.renderer.Draw(std::span(s.outline_ptrs.data(), count), star);
+    s.renderer.Draw(std::span(s.outline_ptrs.data(), count), star, colour);
     for (int k = 0; k < count; ++k) {
-      long sad = 0;
-      for (int r = 0; r < setup.height; ++r)
-        sad += SadBytes(s.renderer.TileRow(k, r), batch.foreground + static_cast<size_t>(r) * setup.width, setup.width);
-      batch.costs[begin + k] = static_cast<double>(sad / 255);
+      if (!colour) {
+        long sad = 0;
+        for (int r = 0; r < setup.height; ++r)
+          sad += SadBytes(s.renderer.TileRow(k, r), batch.foreground + static_cast<size_t>(r) * setup.width, setup.width);
+        batch.costs[begin + k] = static_cast<double>(sad / 255);
+        continue;
+      }
+      long mismatched = 0;
+      for (int r = 0; r < setup.height; ++r) {
+        s.label_rows[r] = s.renderer.TileRow(k, r);
+        mismatched += CountZeroMismatch(s.label_rows[r], batch.foreground + static_cast<size_t>(r) * setup.width,
+                                        setup.width);
+      }
+      batch.costs[begin + k] =
+          static_cast<double>(mismatched) +
+          setup.colour_weight * ColourScatter(s.label_rows.data(), batch.foreground, batch.chroma, setup.width, batch.box);
     }
   }
 }
@@ -241,6 +299,7 @@ struct ProcessWorkers::Shared {
   std::atomic<int> next{0};  // next candidate to hand out (also the parent's progress gauge)
   int count = 0;             // candidates in this round trip
   int block = 1;             // candidates per hand-out
+  ColourBox box;             // the frame's foreground box (colour term)
   std::atomic<int> stop{0};
   std::atomic<int> failed{0};
   char error[512] = {};
@@ -259,16 +318,18 @@ ProcessWorkers::ProcessWorkers(int count, const ScoringSetup& setup) : setup_(se
   if (count < 1 || count > kMaxProcesses) throw Error("SilhouetteScorer: 1 to 64 worker processes");
   const size_t control = RoundUp(sizeof(Shared));
   const size_t foreground = RoundUp(static_cast<size_t>(setup.width) * setup.height);
+  const size_t chroma = RoundUp(2 * static_cast<size_t>(setup.width) * setup.height);
   const size_t poses = RoundUp(sizeof(double) * kPoseDoubles * capacity_);
   const size_t costs = RoundUp(sizeof(double) * capacity_);
-  mapping_bytes_ = control + foreground + poses + costs;
+  mapping_bytes_ = control + foreground + chroma + poses + costs;
   void* memory = mmap(nullptr, mapping_bytes_, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
   if (memory == MAP_FAILED) throw Error(std::string("SilhouetteScorer: cannot map shared memory: ") + std::strerror(errno));
   auto* base = static_cast<uint8_t*>(memory);
   shared_ = new (base) Shared;
   foreground_ = base + control;
-  poses_ = reinterpret_cast<double*>(base + control + foreground);
-  costs_ = reinterpret_cast<double*>(base + control + foreground + poses);
+  chroma_ = foreground_ + foreground;
+  poses_ = reinterpret_cast<double*>(chroma_ + chroma);
+  costs_ = reinterpret_cast<double*>(chroma_ + chroma + poses);
   shared_->parent = getpid();
   try {
     bool semaphores = sem_init(&shared_->done, /*pshared=*/1, 0) == 0;
@@ -286,6 +347,7 @@ ProcessWorkers::ProcessWorkers(int count, const ScoringSetup& setup) : setup_(se
 ProcessWorkers::~ProcessWorkers() { Shutdown(); }
 
 uint8_t* ProcessWorkers::Foreground() { return foreground_; }
+uint8_t* ProcessWorkers::Chroma() { return chroma_; }
 
 void ProcessWorkers::ForkChildren(int count) {
   const InterruptsBlocked blocked;
@@ -329,8 +391,8 @@ void ProcessWorkers::ChildMain(int index) {
     if (shared_->stop.load()) _exit(0);
     if (worker) {
       try {
-        worker->ScoreBlocks(setup_,
-                            ScoringBatch{poses_, shared_->count, costs_, foreground_, &shared_->next, shared_->block});
+        worker->ScoreBlocks(setup_, ScoringBatch{poses_, shared_->count, costs_, foreground_, chroma_, shared_->box,
+                                                 &shared_->next, shared_->block});
       } catch (const std::exception& e) {
         shared_->Fail(e.what());
       } catch (...) {
@@ -389,12 +451,13 @@ double ProcessWorkers::CpuSeconds() const {
   return total;
 }
 
-void ProcessWorkers::Score(std::span<const Pose> candidates, std::span<double> costs) {
+void ProcessWorkers::Score(std::span<const Pose> candidates, std::span<double> costs, const ColourBox& box) {
   if (broken_) throw Error("SilhouetteScorer: a worker process has ended; the scorer cannot score any more");
   for (size_t offset = 0; offset < candidates.size(); offset += capacity_) {
     const int count = static_cast<int>(std::min<size_t>(capacity_, candidates.size() - offset));
     std::memcpy(poses_, candidates[offset].data(), sizeof(double) * kPoseDoubles * count);
     shared_->count = count;
+    shared_->box = box;
     shared_->block = BlockSize(count, Count(), setup_.tiles_x * setup_.tiles_y);
     shared_->next.store(0);
     for (size_t i = 0; i < children_.size(); ++i) sem_post(&shared_->start[i]);  // (a release barrier)

@@ -37,6 +37,21 @@ class PolygonRendererGl;
 
 // Sum |a[i] - b[i]| over n bytes (psadbw, 16 at a time).
 long SadBytes(const uint8_t* a, const uint8_t* b, int n);
+// Number of the n bytes where exactly one of a[i], b[i] is zero.
+long CountZeroMismatch(const uint8_t* a, const uint8_t* b, int n);
+
+// The colour-layout term of a labelled rendering (beyond the paper): over the pixels
+// inside both the figure and the foreground (within `box`), the chromaticity scatter
+// of each part's region about its own mean,
+//   E = sum_parts sum_{x in part} |c(x) - mean_part c|^2 / 255^2,
+// which is least when each rendered part covers one colour of the image (a limb
+// drawn over the torso's pixels, or the far leg drawn in front of the near one, mixes
+// two). `labels`: 0 = background, else the part (1..5); `chroma`: 2 bytes per pixel.
+struct ColourBox {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // [x0, x1) x [y0, y1) in scoring pixels; empty = no term
+};
+double ColourScatter(const uint8_t* const* label_rows, const uint8_t* foreground, const uint8_t* chroma, int width,
+                     const ColourBox& box);
 
 // What every worker needs, fixed when the scorer is built.
 struct ScoringSetup {
@@ -44,6 +59,7 @@ struct ScoringSetup {
   OutlineProjector projector;
   int width = 0, height = 0;     // scoring resolution
   int tiles_x = 4, tiles_y = 4;  // bodies per framebuffer
+  double colour_weight = 0;      // cost = mismatched pixels + colour_weight x ColourScatter (0: silhouette only)
 };
 
 // One batch: candidates as 3 x 18 column-major doubles each, costs out.
@@ -52,6 +68,8 @@ struct ScoringBatch {
   int count = 0;
   double* costs = nullptr;
   const uint8_t* foreground = nullptr;  // width x height, 0 / 255, rows contiguous
+  const uint8_t* chroma = nullptr;      // width x height x 2 (with colour_weight > 0)
+  ColourBox box;                        // the foreground's bounding box
   std::atomic<int>* next = nullptr;     // next candidate index to hand out
   int block = 1;                        // candidates per hand-out (at most one framebuffer's tiles)
 };
@@ -103,11 +121,13 @@ class ProcessWorkers {
   ~ProcessWorkers();  // stops and reaps the children (SIGKILL after 2 s)
   ProcessWorkers(const ProcessWorkers&) = delete;
   ProcessWorkers& operator=(const ProcessWorkers&) = delete;
-  // The shared foreground buffer (width x height bytes) the children read.
+  // The shared foreground buffer (width x height bytes) and chromaticity buffer
+  // (width x height x 2 bytes) the children read.
   uint8_t* Foreground();
+  uint8_t* Chroma();
   // Throws hdtrack::Error when a child ended (naming how) or made no progress for a
   // minute; the workers cannot be used after that. No allocation unless it throws.
-  void Score(std::span<const Pose> candidates, std::span<double> costs);
+  void Score(std::span<const Pose> candidates, std::span<double> costs, const ColourBox& box = {});
   int Count() const { return static_cast<int>(children_.size()); }
   std::span<const pid_t> Pids() const { return children_; }  // -1 once reaped early
   double CpuSeconds() const;  // summed over the live children
@@ -130,6 +150,7 @@ class ProcessWorkers {
   double* poses_ = nullptr;
   double* costs_ = nullptr;
   uint8_t* foreground_ = nullptr;
+  uint8_t* chroma_ = nullptr;
   std::vector<pid_t> children_;
   bool broken_ = false;  // a child ended or hung: no more scoring
 };

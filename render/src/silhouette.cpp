@@ -107,7 +107,7 @@ cv::Mat RenderSilhouette(const Camera& camera, const BodyShape& shape, const Pos
 struct SilhouetteScorer::Impl {
   Impl(const Camera& camera, const BodyShape& shape, int width, int height, const Options& options)
       : setup{shape, OutlineProjector(camera, width, height, options.tolerance_px), width, height, options.tiles_x,
-              options.tiles_y},
+              options.tiles_y, options.colour_weight},
         camera_width(camera.width), camera_height(camera.height) {
     const int count = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
     if (options.processes && ProcessWorkers::Available()) {
@@ -120,16 +120,23 @@ struct SilhouetteScorer::Impl {
     }
     if (processes) {
       foreground = cv::Mat(height, width, CV_8UC1, processes->Foreground());  // shared with the children
-      foreground.setTo(0);
+      chroma = cv::Mat(height, width, CV_8UC2, processes->Chroma());
     } else {
       threads = std::make_unique<ThreadWorkers>(count, setup);
-      foreground = cv::Mat::zeros(height, width, CV_8UC1);
+      foreground.create(height, width, CV_8UC1);
+      chroma.create(height, width, CV_8UC2);
     }
+    foreground.setTo(0);
+    chroma.setTo(0);
   }
 
   ScoringSetup setup;  // read-only once built; the workers refer to it
   int camera_width, camera_height;
   cv::Mat foreground;
+  cv::Mat chroma;  // CV_8UC2, scoring size
+  cv::Mat small_colour;
+  ColourBox box;   // the foreground's bounding box, once a colour frame is set
+  bool have_colour = false;
   std::unique_ptr<ProcessWorkers> processes;
   std::unique_ptr<ThreadWorkers> threads;
   std::atomic<int> next{0};
@@ -158,7 +165,32 @@ void SilhouetteScorer::SetForeground(const cv::Mat& mask) {
                 std::to_string(mask.channels()) + " channel(s)");
   DownsampleMask(mask, m.setup.width, m.setup.height, m.foreground);
   if (m.foreground.data != buffer) throw Error("SilhouetteScorer: the foreground buffer moved");  // (cannot happen)
+  const cv::Rect r = cv::boundingRect(m.foreground);
+  m.box = ColourBox{r.x, r.y, r.x + r.width, r.y + r.height};
 }
+
+void SilhouetteScorer::SetColour(const cv::Mat& frame) {
+  Impl& m = *impl_;
+  if (frame.type() != CV_8UC3 || frame.cols != m.camera_width || frame.rows != m.camera_height)
+    throw Error("SilhouetteScorer::SetColour: expected a CV_8UC3 frame of the camera's size " +
+                std::to_string(m.camera_width) + "x" + std::to_string(m.camera_height) + ", got " +
+                std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " with " +
+                std::to_string(frame.channels()) + " channel(s)");
+  if (m.setup.colour_weight <= 0) return;
+  cv::resize(frame, m.small_colour, cv::Size(m.setup.width, m.setup.height), 0, 0, cv::INTER_AREA);
+  for (int r = 0; r < m.small_colour.rows; ++r) {
+    const cv::Vec3b* bgr = m.small_colour.ptr<cv::Vec3b>(r);
+    cv::Vec2b* out = m.chroma.ptr<cv::Vec2b>(r);
+    for (int x = 0; x < m.small_colour.cols; ++x) {
+      const int b = bgr[x][0], g = bgr[x][1], red = bgr[x][2];
+      const int sum = b + g + red + 24;  // + 24: dark pixels' chromaticity is noise
+      out[x] = cv::Vec2b(static_cast<uint8_t>(255 * red / sum), static_cast<uint8_t>(255 * g / sum));
+    }
+  }
+  m.have_colour = true;
+}
+
+double SilhouetteScorer::ColourWeight() const { return impl_->setup.colour_weight; }
 
 void SilhouetteScorer::Score(std::span<const Pose> candidates, std::span<double> costs) {
   if (costs.size() != candidates.size())
@@ -166,13 +198,14 @@ void SilhouetteScorer::Score(std::span<const Pose> candidates, std::span<double>
                 std::to_string(costs.size()) + " costs");
   if (candidates.empty()) return;
   Impl& m = *impl_;
+  const ColourBox box = m.have_colour ? m.box : ColourBox{};
   if (m.processes) {
-    m.processes->Score(candidates, costs);
+    m.processes->Score(candidates, costs, box);
     return;
   }
   m.next.store(0);
   const int count = static_cast<int>(candidates.size());
-  m.threads->Run(ScoringBatch{candidates.data()->data(), count, costs.data(), m.foreground.data, &m.next,
+  m.threads->Run(ScoringBatch{candidates.data()->data(), count, costs.data(), m.foreground.data, m.chroma.data, box, &m.next,
                               BlockSize(count, m.threads->Count(), m.setup.tiles_x * m.setup.tiles_y)});
 }
 

@@ -19,7 +19,7 @@ constexpr int kFrameBatches[] = {250, 41, 41, 41, 41, 41, 41, 41, 41, 41, 41, 41
 constexpr int kOneBatch[] = {kBatch};
 
 void ScoreBatches(benchmark::State& state, int width, int height, bool distorted = false,
-                  std::span<const int> batches = kOneBatch) {
+                  std::span<const int> batches = kOneBatch, double colour_weight = 0) {
   Camera camera = test::SideViewCamera();
   if (distorted) camera.distortion << -0.30, 0.10, 0.002, -0.001, 0;  // strong barrel distortion
   render::BodyShape shape;
@@ -29,8 +29,14 @@ void ScoreBatches(benchmark::State& state, int width, int height, bool distorted
   if (state.range(0) > 0) options.threads = static_cast<int>(state.range(0));
   if (state.range(1) > 0) options.tiles_x = options.tiles_y = static_cast<int>(state.range(1));
   options.processes = state.range(2) == 0;
+  options.colour_weight = colour_weight;
   render::SilhouetteScorer scorer(camera, shape, width, height, options);
   scorer.SetForeground(foreground);
+  if (colour_weight > 0) {  // a frame of colour blotches (only its chromaticity matters)
+    cv::Mat frame(camera.height, camera.width, CV_8UC3);
+    cv::randu(frame, cv::Scalar::all(0), cv::Scalar::all(255));
+    scorer.SetColour(frame);
+  }
   const std::vector<Pose> candidates = test::CandidateBatch(kBatch, 7);
   std::vector<double> costs(candidates.size());
   const double cpu_start = scorer.WorkerCpuSeconds();
@@ -63,6 +69,12 @@ void BM_SilhouetteScore_160x120_Distorted(benchmark::State& state) { ScoreBatche
 // A tracker-like frame (kFrameBatches): small batches cost hand-over latency and balance.
 // Iterations per second = frames per second of scoring alone.
 void BM_SilhouetteScore_160x120_Frame(benchmark::State& state) { ScoreBatches(state, 160, 120, false, kFrameBatches); }
+// With the colour-layout term (track's default): parts drawn far to near with their
+// labels, the mismatch count and each part's chromaticity scatter.
+void BM_SilhouetteScore_160x120_Colour(benchmark::State& state) { ScoreBatches(state, 160, 120, false, kOneBatch, 10); }
+void BM_SilhouetteScore_160x120_Frame_Colour(benchmark::State& state) {
+  ScoreBatches(state, 160, 120, false, kFrameBatches, 10);
+}
 
 // Args: {workers (0 = default 2), tiles per side (0 = default 4), 1 = worker threads instead of processes}.
 // /0/0/0 is the default configuration, the one the tracker uses.
@@ -78,6 +90,8 @@ BENCHMARK(BM_SilhouetteScore_160x120)
     ->UseRealTime();
 BENCHMARK(BM_SilhouetteScore_320x240)->Args({0, 0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SilhouetteScore_160x120_Distorted)->Args({0, 0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SilhouetteScore_160x120_Colour)->Args({0, 0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SilhouetteScore_160x120_Frame_Colour)->Args({0, 0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SilhouetteScore_160x120_Frame)
     ->Args({0, 0, 0})
     ->Args({0, 0, 1})

@@ -47,8 +47,9 @@ Pose ProjectToView(const Pose& normalised, ModelView view);
 
 struct ModelOptions {
   double root_energy = 0.90;  // eigen-energy share kept at the root (paper: 90 %)
-  double part_energy = 0.99;  // ... and in the part nodes (paper: 95 %; 99 % halves the held-out
-                              // reconstruction error and, with the polish, the 2D tracking error)
+  double part_energy = 0.995;  // ... and in the part nodes (paper: 95 %; 99 % halves the held-out
+                               // reconstruction error, 99.5 % lets the tracker reach unseen styles:
+                               // docs/BENCHMARKS.md)
   int clusters = 50;          // mixture components per node (paper: 50)
   int em_iterations = 100;
   double em_tolerance = 1e-4;    // nats per sample

@@ -17,6 +17,7 @@
 // centre of pixel 0 at 0) maps to ((u + 0.5) W / width, (v + 0.5) H / height):
 // the footprint that area-averaging the full-resolution image down to W x H uses.
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "hdtrack/core/camera.h"
@@ -28,7 +29,17 @@ namespace hdtrack::render {
 struct Outlines {
   std::vector<Eigen::Vector2f> points;
   std::vector<int> starts;  // polygon i is points[starts[i] .. starts[i + 1]) (or .. points.size())
-  void Clear() { points.clear(); starts.clear(); }
+  // Filled by OutlineProjector::Project (empty after AddCone / AddSphere alone): polygon
+  // i's body part (Part as an integer, 1..5) and the camera depth of its piece's centre (mm),
+  // for drawing parts front over back (PolygonRendererGl's labelled mode).
+  std::vector<uint8_t> parts;
+  std::vector<float> depths;
+  void Clear() {
+    points.clear();
+    starts.clear();
+    parts.clear();
+    depths.clear();
+  }
   int Count() const { return static_cast<int>(starts.size()); }
   int Begin(int i) const { return starts[i]; }
   int End(int i) const { return i + 1 < Count() ? starts[i + 1] : static_cast<int>(points.size()); }

@@ -21,4 +21,21 @@ inline PartColours DefaultPartColours() {
   return c;
 }
 
+// What the figure wears in synthetic video (`synth --clothes`):
+//   Parts:     DefaultPartColours, every part its own colour;
+//   Symmetric: left and right limbs alike (trousers, sleeves), as most clothes are;
+//   Plain:     one colour all over (only shading and texture inside the figure).
+enum class Clothes { Parts, Symmetric, Plain };
+
+inline PartColours ClothesColours(Clothes clothes) {
+  PartColours c = DefaultPartColours();
+  if (clothes == Clothes::Symmetric) {
+    c[static_cast<int>(Part::RightLeg)] = c[static_cast<int>(Part::LeftLeg)];
+    c[static_cast<int>(Part::RightArm)] = c[static_cast<int>(Part::LeftArm)];
+  } else if (clothes == Clothes::Plain) {
+    for (cv::Vec3b& colour : c) colour = c[static_cast<int>(Part::TorsoHead)];
+  }
+  return c;
+}
+
 }  // namespace hdtrack::render

@@ -9,6 +9,10 @@
 // outline is drawn as one flat polygon by OSMesa (llvmpipe, GL 3.3 core profile,
 // one vertex buffer, many bodies per framebuffer). A pixel is on when its centre
 // is inside some polygon (GL's rasterisation rule, no anti-aliasing).
+//
+// Beyond the paper (Options::colour_weight > 0): the polygons are drawn far to near,
+// each with its body part as its value, and the cost adds the chromaticity scatter
+// of the frame's pixels within each part (scoring_workers.h ColourScatter).
 #include <memory>
 #include <opencv2/core.hpp>
 #include <span>
@@ -75,6 +79,12 @@ class SilhouetteScorer : public PoseScorer {
     bool processes = true;
     double tolerance_px = 0.1;     // outline chord tolerance at scoring resolution
     int tiles_x = 4, tiles_y = 4;  // bodies per framebuffer (one glReadPixels each)
+    // Colour-layout term (beyond the paper; 0 = the paper's binary silhouettes only):
+    // the cost adds colour_weight x the chromaticity scatter of the frame's pixels
+    // within each rendered body part about the part's own mean (scoring_workers.h
+    // ColourScatter), so that the parts are laid over regions of one colour each
+    // (clothes, skin) and a nearer part covers a farther one where the image says so.
+    double colour_weight = 0;
   };
 
   SilhouetteScorer(const Camera& camera, const BodyShape& shape, int width = 160, int height = 120,
@@ -87,8 +97,15 @@ class SilhouetteScorer : public PoseScorer {
   // The frame's foreground: CV_8U 0/255 at the camera's full resolution, downsampled
   // with DownsampleMask. Throws hdtrack::Error when the size or type is wrong.
   void SetForeground(const cv::Mat& mask);
+  // The frame's colours for the colour-layout term: CV_8UC3 BGR at the camera's full
+  // resolution, area-averaged to the scoring size, as chromaticity
+  // (255 R / (R + G + B + 24), 255 G / (R + G + B + 24)): brightness (shading,
+  // shadows) barely changes it. Throws hdtrack::Error when the size or type is wrong.
+  // Without a call (or with colour_weight 0) costs are the silhouette mismatch alone.
+  void SetColour(const cv::Mat& frame);
+  double ColourWeight() const;
   // costs[i] = number of scoring-resolution pixels where candidate i's silhouette and
-  // the foreground differ, whatever the workers and tiles. Candidates are spread over
+  // the foreground differ (plus the colour-layout term), whatever the workers and tiles. Candidates are spread over
   // the workers; no allocation per call. costs.size() must equal candidates.size().
   // Throws hdtrack::Error when a worker process ended or hung (the scorer is then unusable).
   void Score(std::span<const Pose> candidates, std::span<double> costs) override;
