@@ -65,10 +65,10 @@ struct TrackArgs {
   std::uint64_t seed = 1;
   int part_samples = 30;
   int refine_passes = 1;
-  int smooth = 1;   // fixed-lag smoothing of the output, frames (0 = off)
+  int smooth = 2;   // fixed-lag smoothing of the output, frames (0 = off)
   int polish = -1;  // pattern-search iterations; -1: 2 for silhouettes, 20 for landmarks (cheap to weigh)
   std::string score_size = "160x120";
-  double colour_weight = 20;  // colour-layout term of the silhouette cost (0 = binary silhouettes only)
+  double colour_weight = 30;  // colour-layout term of the silhouette cost (0 = binary silhouettes only)
   int threads = 2;
   double px_per_mm = 0;
   std::vector<double> origin_px = {0, 0};

@@ -149,6 +149,21 @@ TEST_F(ProceduralWalkers, TracksAnUnseenWalkerBetterThanTheMeanPose) {
   EXPECT_LT(run.evaluation.error_percent_of_height, 2.0);
 }
 
+// Fewer part samples than a part's pattern-search batch (2 dims + 1): the sample
+// buffers are sized for the larger, and the refinement must weigh only its own samples.
+TEST_F(ProceduralWalkers, FewPartSamplesStillTrack) {
+  GaitParams gait = RandomGait(7);
+  gait.stature_mm = 1700;
+  const PoseSequence walk = SynthesizeWalk(gait, 40, 30);
+  TrackerOptions options;
+  options.particles = 120;
+  options.part_samples = 2;
+  const LandmarkRun run = TrackLandmarks(*model_, walk, gait.stature_mm, options);
+  EXPECT_DOUBLE_EQ(run.evaluation.tracked_percent, 100);
+  for (const TrackerFrame& frame : run.frames) ASSERT_TRUE(frame.pose && frame.pose->allFinite());
+  EXPECT_LT(run.evaluation.error_percent_of_height, 2.5);
+}
+
 TEST_F(ProceduralWalkers, SameSeedSameTrackOtherSeedOtherTrack) {
   const GaitParams gait = RandomGait(8);
   const PoseSequence walk = SynthesizeWalk(gait, 25, 30);

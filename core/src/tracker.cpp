@@ -461,7 +461,7 @@ void Tracker::RefinePart(int node_index, PoseScorer& scorer, int pass) {
   WeighPartSamples(node, samples, count, scorer);
   ComputeFitness(count);
   sample_.resize(dims);
-  sample_.noalias() = samples * fitness_.head(count);
+  sample_.noalias() = samples.leftCols(count) * fitness_.head(count);
   node.ReconstructIntoPose(sample_, estimate_model_);
 }
 

@@ -259,7 +259,7 @@ class Tracker {
   Pose scratch_pose_ = Pose::Zero(), normalised_scratch_ = Pose::Zero();
   TrackerStepInfo info_;
 
-  // Refinement: per part node, its samples' eigen coordinates (dims x (part_samples + 1)).
+  // Refinement: per part node, its samples' eigen coordinates (dims x at least (part_samples + 1)).
   std::vector<Eigen::MatrixXd> part_coords_;
 };
 
