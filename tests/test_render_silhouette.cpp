@@ -396,18 +396,21 @@ TEST_F(ScorerTest, RejectsMasksOfTheWrongSizeOrType) {
 // ---- The colour-layout term ----
 
 TEST(ColourScatter, SumsEachPartsChromaticityScatterAboutItsOwnMean) {
-  // 4 x 2 scoring pixels; labels 0 = background. Pixel (1, 1) is outside the foreground.
-  const uint8_t labels[2][4] = {{1, 1, 2, 2}, {1, 5, 2, 0}};
-  const uint8_t foreground[8] = {255, 255, 255, 255, 255, 0, 255, 255};
-  const uint8_t chroma[16] = {10, 0, 20, 0, 100, 50, 100, 50,  // row 0: (a, b) per pixel
-                              30, 0, 77, 77, 100, 80, 9, 9};   // row 1
-  const uint8_t* rows[2] = {labels[0], labels[1]};
-  // Part 1: a = 10, 20, 30 (b = 0): scatter 200. Part 2: b = 50, 50, 80: scatter 600.
-  // Part 5 is outside the foreground, the last pixel is background: neither counts.
-  EXPECT_DOUBLE_EQ(ColourScatter(rows, foreground, chroma, 4, ColourBox{0, 0, 4, 2}), 800.0 / (255.0 * 255.0));
-  // Only the pixels within the box count: part 1 keeps a = 10, 30, part 2 b = 50, 80.
-  EXPECT_DOUBLE_EQ(ColourScatter(rows, foreground, chroma, 4, ColourBox{0, 0, 3, 2}),
-                   (200.0 + 450.0) / (255.0 * 255.0));
+  // 4 x 3 scoring pixels; labels 0 = background. Pixel (1, 1) is outside the foreground.
+  const uint8_t labels[3][4] = {{1, 1, 2, 2}, {1, 5, 2, 0}, {5, 5, 2, 0}};
+  const uint8_t foreground[12] = {255, 255, 255, 255, 255, 0, 255, 255, 255, 255, 255, 255};
+  const uint8_t chroma[24] = {10, 0, 20, 0, 100, 50, 100, 50,    // row 0: (a, b) per pixel
+                              30, 0, 77, 77, 100, 80, 9, 9,      // row 1
+                              40, 40, 60, 40, 100, 20, 9, 9};    // row 2
+  const uint8_t* rows[3] = {labels[0], labels[1], labels[2]};
+  constexpr double kUnit = 255.0 * 255.0;
+  // Part 1: a = 10, 20, 30 (b = 0): scatter 200. Part 2: b = 50, 50, 80, 20: 1800.
+  // Part 5 (torso-head): (40, 40) and (60, 40), its pixel outside the foreground left out: 200.
+  EXPECT_DOUBLE_EQ(ColourScatter(rows, foreground, chroma, 4, ColourBox{0, 0, 4, 3}), 2200.0 / kUnit);
+  // Only the pixels within the box count. x < 3, y < 2: part 1 as before, part 2 b = 50, 80.
+  EXPECT_DOUBLE_EQ(ColourScatter(rows, foreground, chroma, 4, ColourBox{0, 0, 3, 2}), (200.0 + 450.0) / kUnit);
+  // x >= 1, y >= 1: part 2 b = 80, 20 (1800); part 5 one pixel (0).
+  EXPECT_DOUBLE_EQ(ColourScatter(rows, foreground, chroma, 4, ColourBox{1, 1, 4, 3}), 1800.0 / kUnit);
   EXPECT_EQ(ColourScatter(rows, foreground, chroma, 4, ColourBox{}), 0.0);
 }
 
@@ -506,6 +509,22 @@ TEST_F(ColourTermTest, SameCostsWhateverTheWorkers) {
     larger += a[i] > silhouettes[i];
   }
   EXPECT_GT(larger, 250);  // the term is there
+}
+
+TEST_F(ColourTermTest, ANewForegroundWithoutItsColoursScoresTheSilhouetteAlone) {
+  SilhouetteScorer plain(camera, shape, 160, 120, 1);
+  SilhouetteScorer coloured(camera, shape, 160, 120, {.threads = 2, .colour_weight = 5});
+  plain.SetForeground(mask);
+  coloured.SetForeground(mask);
+  coloured.SetColour(frame);
+  const std::vector<Pose> candidates = {side_on, mirror};
+  std::vector<double> a(2), b(2);
+  coloured.Score(candidates, b);
+  plain.Score(candidates, a);
+  EXPECT_GT(b[1], a[1]);  // the term is there ...
+  coloured.SetForeground(mask);  // ... and not for a frame whose colours were not given
+  coloured.Score(candidates, b);
+  EXPECT_EQ(a, b);
 }
 
 TEST_F(ColourTermTest, RejectsFramesOfTheWrongSizeOrType) {

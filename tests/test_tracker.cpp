@@ -150,7 +150,9 @@ TEST_F(ProceduralWalkers, TracksAnUnseenWalkerBetterThanTheMeanPose) {
 }
 
 // Fewer part samples than a part's pattern-search batch (2 dims + 1): the sample
-// buffers are sized for the larger, and the refinement must weigh only its own samples.
+// buffers are sized for the larger, and the refinement must weigh only its own samples
+// (reading past them is an Eigen size assertion in the debug preset; in release it
+// mixed stale columns into the estimate).
 TEST_F(ProceduralWalkers, FewPartSamplesStillTrack) {
   GaitParams gait = RandomGait(7);
   gait.stature_mm = 1700;

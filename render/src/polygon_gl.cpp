@@ -73,7 +73,8 @@ void PolygonRendererGl::AppendTriangles(const Outlines& body, bool star_fans, bo
   // Labelled: each polygon's value is its part (byte = Part), drawn far to near so that
   // the nearer part covers the farther (GL writes a draw's triangles in order).
   const int polygons = body.Count();
-  labelled = labelled && static_cast<int>(body.parts.size()) == polygons;
+  labelled = labelled && static_cast<int>(body.parts.size()) == polygons &&
+             static_cast<int>(body.depths.size()) == polygons;
   order_.resize(polygons);
   for (int p = 0; p < polygons; ++p) order_[p] = p;
   if (labelled)

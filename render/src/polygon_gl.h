@@ -22,8 +22,10 @@ class PolygonRendererGl {
   // Draws bodies[i] (target coordinates of one tile) into tile i and reads back.
   // `star_fans`: triangulate from each polygon's centroid (needed when distortion
   // makes polygons merely star-shaped) instead of from its first vertex.
-  // `labelled`: a pixel holds the part (1..5) of the nearest polygon covering it
-  // (outlines from OutlineProjector::Project carry parts and depths) instead of 255.
+  // `labelled`: a pixel holds the part (1..5) of the polygon drawn last over it, the
+  // polygons sorted far to near by the depth of their piece's centre (a painter's
+  // order, not per-pixel depth; outlines from OutlineProjector::Project carry parts
+  // and depths), instead of 255.
   void Draw(std::span<const Outlines* const> bodies, bool star_fans, bool labelled = false);
   // Row r of tile i (0 or 255 per pixel, or 0 / part when labelled), valid after Draw.
   const uint8_t* TileRow(int tile, int row) const {

@@ -135,8 +135,8 @@ struct SilhouetteScorer::Impl {
   cv::Mat foreground;
   cv::Mat chroma;  // CV_8UC2, scoring size
   cv::Mat small_colour;
-  ColourBox box;   // the foreground's bounding box, once a colour frame is set
-  bool have_colour = false;
+  ColourBox box;   // the foreground's bounding box
+  bool have_colour = false;  // SetColour called since the last SetForeground
   std::unique_ptr<ProcessWorkers> processes;
   std::unique_ptr<ThreadWorkers> threads;
   std::atomic<int> next{0};
@@ -167,6 +167,7 @@ void SilhouetteScorer::SetForeground(const cv::Mat& mask) {
   if (m.foreground.data != buffer) throw Error("SilhouetteScorer: the foreground buffer moved");  // (cannot happen)
   const cv::Rect r = cv::boundingRect(m.foreground);
   m.box = ColourBox{r.x, r.y, r.x + r.width, r.y + r.height};
+  m.have_colour = false;  // this frame's colours come with SetColour
 }
 
 void SilhouetteScorer::SetColour(const cv::Mat& frame) {

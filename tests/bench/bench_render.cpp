@@ -32,7 +32,7 @@ void ScoreBatches(benchmark::State& state, int width, int height, bool distorted
   options.colour_weight = colour_weight;
   render::SilhouetteScorer scorer(camera, shape, width, height, options);
   scorer.SetForeground(foreground);
-  if (colour_weight > 0) {  // a frame of colour blotches (only its chromaticity matters)
+  if (colour_weight > 0) {  // a frame of per-pixel colour noise (the cost of the term does not depend on it)
     cv::Mat frame(camera.height, camera.width, CV_8UC3);
     cv::randu(frame, cv::Scalar::all(0), cv::Scalar::all(255));
     scorer.SetColour(frame);

@@ -101,7 +101,8 @@ class SilhouetteScorer : public PoseScorer {
   // resolution, area-averaged to the scoring size, as chromaticity
   // (255 R / (R + G + B + 24), 255 G / (R + G + B + 24)): brightness (shading,
   // shadows) barely changes it. Throws hdtrack::Error when the size or type is wrong.
-  // Without a call (or with colour_weight 0) costs are the silhouette mismatch alone.
+  // Call it after SetForeground, for the same frame: without a call since the last
+  // SetForeground (or with colour_weight 0) costs are the silhouette mismatch alone.
   void SetColour(const cv::Mat& frame);
   double ColourWeight() const;
   // costs[i] = number of scoring-resolution pixels where candidate i's silhouette and
