@@ -124,13 +124,19 @@ class ProceduralWalkers : public ::testing::Test {
 };
 HierarchicalModel* ProceduralWalkers::model_ = nullptr;
 
-TEST_F(ProceduralWalkers, TracksAnUnseenWalkerBetterThanTheMeanPose) {
+constexpr double kUnseenStatureMm = 1700;
+// A procedural walker none of the training walkers is, 1.70 m tall.
+PoseSequence UnseenWalk(int frames) {
   GaitParams gait = RandomGait(7);
-  gait.stature_mm = 1700;
-  const PoseSequence walk = SynthesizeWalk(gait, 60, 30);
+  gait.stature_mm = kUnseenStatureMm;
+  return SynthesizeWalk(gait, frames, 30);
+}
+
+TEST_F(ProceduralWalkers, TracksAnUnseenWalkerBetterThanTheMeanPose) {
+  const PoseSequence walk = UnseenWalk(60);
   TrackerOptions options;
   options.particles = 120;
-  const LandmarkRun run = TrackLandmarks(*model_, walk, gait.stature_mm, options);
+  const LandmarkRun run = TrackLandmarks(*model_, walk, kUnseenStatureMm, options);
   EXPECT_DOUBLE_EQ(run.evaluation.tracked_percent, 100);
   // The model's mean pose placed on the true pelvis is what tracking must beat.
   std::vector<TrackRow> truth, mean_pose;
@@ -151,16 +157,14 @@ TEST_F(ProceduralWalkers, TracksAnUnseenWalkerBetterThanTheMeanPose) {
 
 // Fewer part samples than a part's pattern-search batch (2 dims + 1): the sample
 // buffers are sized for the larger, and the refinement must weigh only its own samples
-// (reading past them is an Eigen size assertion in the debug preset; in release it
-// mixed stale columns into the estimate).
+// (reading past them is what Eigen's size assertion catches in a debug build; in release it
+// mixed stale columns into the estimate, which this test does not see).
 TEST_F(ProceduralWalkers, FewPartSamplesStillTrack) {
-  GaitParams gait = RandomGait(7);
-  gait.stature_mm = 1700;
-  const PoseSequence walk = SynthesizeWalk(gait, 40, 30);
+  const PoseSequence walk = UnseenWalk(40);
   TrackerOptions options;
   options.particles = 120;
   options.part_samples = 2;
-  const LandmarkRun run = TrackLandmarks(*model_, walk, gait.stature_mm, options);
+  const LandmarkRun run = TrackLandmarks(*model_, walk, kUnseenStatureMm, options);
   EXPECT_DOUBLE_EQ(run.evaluation.tracked_percent, 100);
   for (const TrackerFrame& frame : run.frames) ASSERT_TRUE(frame.pose && frame.pose->allFinite());
   EXPECT_LT(run.evaluation.error_percent_of_height, 2.5);
