@@ -157,7 +157,7 @@ TEST_F(ProceduralWalkers, TracksAnUnseenWalkerBetterThanTheMeanPose) {
 
 // Fewer part samples than a part's pattern-search batch (2 dims + 1): the sample
 // buffers are sized for the larger, and the refinement must weigh only its own samples
-// (reading past them is what Eigen's size assertion catches in a debug build; in release it
+// (reading past them fails Eigen's size assertion in a debug build, checked; in release it
 // mixed stale columns into the estimate, which this test does not see).
 TEST_F(ProceduralWalkers, FewPartSamplesStillTrack) {
   const PoseSequence walk = UnseenWalk(40);
