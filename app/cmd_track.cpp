@@ -425,7 +425,7 @@ int TrackSilhouettes(const TrackArgs& args) {
         if (std::isfinite(cue->apparent_stature_mm)) observation.stature_mm = cue->apparent_stature_mm;
       }
       silhouettes.SetForeground(segmented.foreground);
-      if (args.colour_weight > 0) silhouettes.SetColour(frame);
+      silhouettes.SetColour(frame);  // (nothing but the checks with --colour-weight 0)
       observation.cost_scale = std::max(1, cv::countNonZero(silhouettes.ScoringForeground()));
     }
     timing.segment += Seconds(t);

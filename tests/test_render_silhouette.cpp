@@ -442,6 +442,22 @@ class ColourTermTest : public ScorerTest {
     out.row(1) = 2 * pose(1, J(Joint::Pelvis)) - pose.row(1).array();
     return out;
   }
+  // Costs of `candidates` against the walker's mask: the silhouette alone, and with the
+  // colour term at `weight` for `colours` (CV_8UC3 at the camera's size).
+  struct Costs {
+    std::vector<double> silhouette, total;
+  };
+  Costs Score(const std::vector<Pose>& candidates, double weight, const cv::Mat& colours) const {
+    SilhouetteScorer plain(camera, shape, 160, 120, 2);
+    SilhouetteScorer coloured(camera, shape, 160, 120, {.threads = 2, .colour_weight = weight});
+    plain.SetForeground(mask);
+    coloured.SetForeground(mask);
+    coloured.SetColour(colours);
+    Costs costs{std::vector<double>(candidates.size()), std::vector<double>(candidates.size())};
+    plain.Score(candidates, costs.silhouette);
+    coloured.Score(candidates, costs.total);
+    return costs;
+  }
   cv::Mat ShadedFrame(const Pose& pose) const {
     ShadedRenderer renderer(camera, shape);
     ShadedLayers layers;
@@ -453,31 +469,17 @@ class ColourTermTest : public ScorerTest {
 };
 
 TEST_F(ColourTermTest, OnAFrameOfOneColourCostsAreTheSilhouettesAlone) {
-  SilhouetteScorer plain(camera, shape, 160, 120, 2);
-  SilhouetteScorer coloured(camera, shape, 160, 120, {.threads = 2, .colour_weight = 50});
-  plain.SetForeground(mask);
-  coloured.SetForeground(mask);
-  coloured.SetColour(cv::Mat(camera.height, camera.width, CV_8UC3, cv::Scalar(30, 200, 90)));
   std::vector<Pose> candidates = test::CandidateBatch(37, 9);
   candidates.push_back(side_on);
-  std::vector<double> a(candidates.size()), b(candidates.size());
-  plain.Score(candidates, a);
-  coloured.Score(candidates, b);
-  EXPECT_EQ(a, b);
-  EXPECT_EQ(coloured.ColourWeight(), 50);
+  const Costs costs = Score(candidates, 50, cv::Mat(camera.height, camera.width, CV_8UC3, cv::Scalar(30, 200, 90)));
+  EXPECT_EQ(costs.silhouette, costs.total);
+  EXPECT_EQ(SilhouetteScorer(camera, shape, 160, 120, {.threads = 1, .colour_weight = 50}).ColourWeight(), 50);
 }
 
 TEST_F(ColourTermTest, TheNearerPartsOcclusionSeparatesAWalkerFromItsMirrorImage) {
-  SilhouetteScorer plain(camera, shape, 160, 120, 2);
-  SilhouetteScorer coloured(camera, shape, 160, 120, {.threads = 2, .colour_weight = 1});
-  plain.SetForeground(mask);
-  coloured.SetForeground(mask);
-  coloured.SetColour(frame);
-  const std::vector<Pose> candidates = {side_on, mirror};
-  std::vector<double> silhouette(2), total(2);
-  plain.Score(candidates, silhouette);
-  coloured.Score(candidates, total);
-  const double scatter_truth = total[0] - silhouette[0], scatter_mirror = total[1] - silhouette[1];
+  const Costs costs = Score({side_on, mirror}, 1, frame);
+  const double scatter_truth = costs.total[0] - costs.silhouette[0];
+  const double scatter_mirror = costs.total[1] - costs.silhouette[1];
   // With the mirror image the far leg and arm are drawn over the near ones' pixels, so
   // those parts each cover two colours.
   RecordProperty("scatter_truth", std::to_string(scatter_truth));

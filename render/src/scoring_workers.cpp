@@ -132,22 +132,18 @@ void ScoringWorker::ScoreBlocks(const ScoringSetup& setup, const ScoringBatch& b
     }
     s.renderer.Draw(std::span(s.outline_ptrs.data(), count), star, colour);
     for (int k = 0; k < count; ++k) {
-      if (!colour) {
-        long sad = 0;
-        for (int r = 0; r < setup.height; ++r)
-          sad += SadBytes(s.renderer.TileRow(k, r), batch.foreground + static_cast<size_t>(r) * setup.width, setup.width);
-        batch.costs[begin + k] = static_cast<double>(sad / 255);
-        continue;
-      }
+      // Pixels where figure and foreground differ (the figure's pixels are 255, or its parts when labelled).
       long mismatched = 0;
       for (int r = 0; r < setup.height; ++r) {
         s.label_rows[r] = s.renderer.TileRow(k, r);
         mismatched += CountZeroMismatch(s.label_rows[r], batch.foreground + static_cast<size_t>(r) * setup.width,
                                         setup.width);
       }
-      batch.costs[begin + k] =
-          static_cast<double>(mismatched) +
-          setup.colour_weight * ColourScatter(s.label_rows.data(), batch.foreground, batch.chroma, setup.width, batch.box);
+      double cost = static_cast<double>(mismatched);
+      if (colour)
+        cost += setup.colour_weight *
+                ColourScatter(s.label_rows.data(), batch.foreground, batch.chroma, setup.width, batch.box);
+      batch.costs[begin + k] = cost;
     }
   }
 }
