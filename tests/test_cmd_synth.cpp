@@ -118,16 +118,21 @@ void ExpectTruthIsTheForwardKinematics(const std::string& bvh_path, double mm_pe
     const Pose& pose = *row.pose;
     EXPECT_LT(MaxAbsDifference(pose, clip.poses[k]), 1e-3) << "frame " << k;
     BvhForwardKinematics(bvh, first_bvh_frame + k * bvh_frames_per_output, raw);
+    // Landmarks as BVH joints; the pelvis is the hip midpoint and the head a head centre.
+    auto raw_landmark = [&](const BvhPose& fk, int j) -> Eigen::Vector3d {
+      if (mapping.bvh_joint[j] != kHipMidpoint) return fk.position[mapping.bvh_joint[j]];
+      return 0.5 * (fk.position[mapping.bvh_joint[J(Joint::LHip)]] + fk.position[mapping.bvh_joint[J(Joint::RHip)]]);
+    };
     for (int a = 0; a < kNumJoints; ++a) {
-      if (a == J(Joint::Head)) continue;  // a derived point (head centre), not a BVH joint
+      if (a == J(Joint::Head)) continue;
       for (int b = a + 1; b < kNumJoints; ++b) {
         if (b == J(Joint::Head)) continue;
-        const double expected = (raw.position[mapping.bvh_joint[a]] - raw.position[mapping.bvh_joint[b]]).norm() * mm_per_unit;
+        const double expected = (raw_landmark(raw, a) - raw_landmark(raw, b)).norm() * mm_per_unit;
         EXPECT_NEAR((pose.col(a) - pose.col(b)).norm(), expected, 0.01) << JointName(a) << "-" << JointName(b);
       }
     }
-    const int hips = mapping.bvh_joint[J(Joint::Pelvis)];
-    const Eigen::Vector3d raw_travel = (raw.position[hips] - raw0.position[hips]) * mm_per_unit;
+    const int pelvis = J(Joint::Pelvis);
+    const Eigen::Vector3d raw_travel = (raw_landmark(raw, pelvis) - raw_landmark(raw0, pelvis)) * mm_per_unit;
     const Eigen::Vector3d travel = pose.col(J(Joint::Pelvis)) - truth[0].pose->col(J(Joint::Pelvis));
     EXPECT_NEAR(travel.norm(), raw_travel.norm(), 0.01);
     if (raw_travel.norm() > 300) {  // heading kept: BVH (x, z) ground plane -> world (y, x)

@@ -325,6 +325,27 @@ TEST(MocapData, CmuReferencePoseIsDroppedAndResampled) {
     ASSERT_LT((resampled.poses[k] - full.poses[4 * k]).cwiseAbs().maxCoeff(), 1e-9) << "frame " << k;
 }
 
+// The landmarks name the same anatomical points whatever the skeleton: the pelvis
+// is the hip midpoint, and the neck lies just above the shoulder line (CMU's Neck
+// joint sits at the top of Spine1, 50 mm below its shoulders; Neck1 is the match).
+TEST(MocapData, LandmarksAreTheSamePointsInBandaiAndCmu) {
+  HDTRACK_REQUIRE_DATA("mocap/cmu/07_01.bvh");
+  HDTRACK_REQUIRE_DATA("mocap/bandai-namco");
+  for (const std::string& file : {BandaiWalk(), (MocapData() / "cmu/07_01.bvh").string()}) {
+    SCOPED_TRACE(file);
+    const MocapClip clip = LoadBvhClip(file);
+    double neck_above_shoulders = 0;
+    for (const Pose& pose : clip.poses) {
+      const Eigen::Vector3d hips = 0.5 * (pose.col(J(Joint::LHip)) + pose.col(J(Joint::RHip)));
+      ASSERT_LT((pose.col(J(Joint::Pelvis)) - hips).norm(), 1e-9);
+      neck_above_shoulders += pose(2, J(Joint::Neck)) - 0.5 * (pose(2, J(Joint::LShoulder)) + pose(2, J(Joint::RShoulder)));
+    }
+    neck_above_shoulders /= static_cast<double>(clip.poses.size());
+    EXPECT_GT(neck_above_shoulders, 15.0);
+    EXPECT_LT(neck_above_shoulders, 60.0);
+  }
+}
+
 // Scales lengths (offsets and position channels) of a parsed BVH.
 Bvh ScaledBvh(Bvh bvh, double factor) {
   for (BvhJoint& joint : bvh.joints) {
@@ -441,14 +462,26 @@ TEST(MocapData, MappingFile) {
   {
     std::ofstream out(path);
     out << "# Bandai Namco, written out by hand\n\n";
-    for (int j = 0; j < kNumJoints; ++j)
-      out << JointName(j) << "\t " << bvh.joints[builtin.bvh_joint[j]].name << "   # landmark " << j << "\n";
+    for (int j = 0; j < kNumJoints; ++j)  // no pelvis line: the hip midpoint, as built in
+      if (builtin.bvh_joint[j] != kHipMidpoint)
+        out << JointName(j) << "\t " << bvh.joints[builtin.bvh_joint[j]].name << "   # landmark " << j << "\n";
   }
   MocapOptions options;
   options.mapping_file = path;
   const MocapClip mapped = BvhToClip(bvh, options);
   EXPECT_EQ(mapped.convention, "mapping file " + path);
   EXPECT_LT((mapped.poses[10] - BvhToClip(bvh).poses[10]).cwiseAbs().maxCoeff(), 1e-9);
+  // A pelvis line puts the pelvis on that joint instead (Bandai's Hips: 22 mm above
+  // the hip midpoint); the joints stay, and the head centre, placed by the stature,
+  // within a millimetre.
+  std::ofstream(path, std::ios::app) << "pelvis Hips\n";
+  const MocapClip rooted = BvhToClip(bvh, options);
+  const Pose difference = rooted.poses[10] - mapped.poses[10];
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double moved = difference.col(j).norm();
+    if (j == J(Joint::Pelvis)) EXPECT_NEAR(moved, 22.0, 3.0);
+    else EXPECT_LT(moved, j == J(Joint::Head) ? 1.0 : 1e-9) << JointName(j);
+  }
 
   auto expect_error = [&](const std::string& content, const std::string& words) {
     std::ofstream(path) << content;

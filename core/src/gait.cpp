@@ -76,6 +76,7 @@ Pose WalkPose(const GaitParams& g, double t) {
   };
   arm(J(Joint::LShoulder), J(Joint::LElbow), J(Joint::LWrist), +1, phase);
   arm(J(Joint::RShoulder), J(Joint::RElbow), J(Joint::RWrist), -1, phase + M_PI);
+  p.col(J(Joint::Pelvis)) = 0.5 * (p.col(J(Joint::LHip)) + p.col(J(Joint::RHip)));  // mocap.h's pelvis
 
   // Lateral sway over the stance leg; the lowest foot point stands on the ground.
   const Eigen::Vector3d sway(0, -0.012 * s * std::sin(phase), 0);

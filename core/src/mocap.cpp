@@ -74,7 +74,8 @@ void ChainTransforms(const Bvh& bvh, std::span<const double> frame, BvhPose& out
 struct Convention {
   std::string_view name;
   bool landmarks_at_joints;
-  std::array<std::string_view, kNumJoints> joints;  // in Joint order, names without namespace prefix
+  std::array<std::string_view, kNumJoints> joints;  // in Joint order, names without namespace prefix;
+                                                    // "" = the hip midpoint (pelvis only)
   std::vector<std::string_view> signature;          // further names that tell it apart
 };
 
@@ -88,23 +89,23 @@ const std::array<Convention, 5>& Conventions() {
         "head", "l_shoulder", "l_elbow", "l_wrist", "r_shoulder", "r_elbow", "r_wrist"},
        {"spine", "l_collar", "r_collar"}},
       {"bandai-namco", false,
-       {"Hips", "UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L", "UpperLeg_R", "LowerLeg_R", "Foot_R", "Toes_R",
+       {"", "UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L", "UpperLeg_R", "LowerLeg_R", "Foot_R", "Toes_R",
         "Chest", "Neck", "Head", "UpperArm_L", "LowerArm_L", "Hand_L", "UpperArm_R", "LowerArm_R", "Hand_R"},
-       {"Shoulder_L", "Shoulder_R"}},
+       {"Hips", "Shoulder_L", "Shoulder_R"}},
       {"cmu", false,
-       {"Hips", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "RightUpLeg", "RightLeg", "RightFoot",
-        "RightToeBase", "Spine", "Neck", "Head", "LeftArm", "LeftForeArm", "LeftHand", "RightArm", "RightForeArm",
+       {"", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "RightUpLeg", "RightLeg", "RightFoot",
+        "RightToeBase", "Spine", "Neck1", "Head", "LeftArm", "LeftForeArm", "LeftHand", "RightArm", "RightForeArm",
         "RightHand"},
-       {"LHipJoint", "LowerBack", "Neck1"}},
+       {"Hips", "LHipJoint", "LowerBack", "Neck"}},
       {"mixamo", false,
-       {"Hips", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "RightUpLeg", "RightLeg", "RightFoot",
+       {"", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "RightUpLeg", "RightLeg", "RightFoot",
         "RightToeBase", "Spine1", "Neck", "Head", "LeftArm", "LeftForeArm", "LeftHand", "RightArm", "RightForeArm",
         "RightHand"},
-       {"Spine2"}},
+       {"Hips", "Spine2"}},
       {"lafan1", false,
-       {"Hips", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToe", "RightUpLeg", "RightLeg", "RightFoot", "RightToe",
+       {"", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToe", "RightUpLeg", "RightLeg", "RightFoot", "RightToe",
         "Spine1", "Neck", "Head", "LeftArm", "LeftForeArm", "LeftHand", "RightArm", "RightForeArm", "RightHand"},
-       {"Spine2"}},
+       {"Hips", "Spine2"}},
   }};
   return conventions;
 }
@@ -160,7 +161,10 @@ RawLandmarks ExtractRawLandmarks(const Bvh& bvh, const JointMapping& mapping, in
   BvhPose fk;
   for (int f = 0; f < frames; ++f) {
     BvhForwardKinematics(bvh, first_frame + f, fk);
-    for (int j = 0; j < kNumJoints; ++j) raw.poses[f].col(j) = fk.position[mapping.bvh_joint[j]];
+    for (int j = 0; j < kNumJoints; ++j)
+      if (mapping.bvh_joint[j] != kHipMidpoint) raw.poses[f].col(j) = fk.position[mapping.bvh_joint[j]];
+    if (mapping.bvh_joint[J(Joint::Pelvis)] == kHipMidpoint)
+      raw.poses[f].col(J(Joint::Pelvis)) = 0.5 * (raw.poses[f].col(J(Joint::LHip)) + raw.poses[f].col(J(Joint::RHip)));
     // Absurd values would turn into inf/NaN further on (and NaN breaks sorting).
     if (!(raw.poses[f].cwiseAbs().maxCoeff() < 1e9))
       throw ErrorAt(bvh.path, bvh.motion_line + first_frame + f,
@@ -407,6 +411,10 @@ JointMapping DetectJointMapping(const Bvh& bvh) {
     mapping.landmarks_at_joints = convention.landmarks_at_joints;
     std::vector<std::string_view> missing;
     for (int j = 0; j < kNumJoints; ++j) {
+      if (convention.joints[j].empty()) {
+        mapping.bvh_joint[j] = kHipMidpoint;
+        continue;
+      }
       mapping.bvh_joint[j] = FindJointIgnoringNamespace(bvh, convention.joints[j]);
       if (mapping.bvh_joint[j] < 0) missing.push_back(convention.joints[j]);
     }
@@ -457,9 +465,10 @@ JointMapping LoadJointMapping(const std::string& mapping_file, const Bvh& bvh) {
     mapping.bvh_joint[joint] = index;
     defined_at[joint] = line_number;
   }
+  if (mapping.bvh_joint[J(Joint::Pelvis)] < 0) mapping.bvh_joint[J(Joint::Pelvis)] = kHipMidpoint;
   std::string missing;
   for (int j = 0; j < kNumJoints; ++j)
-    if (mapping.bvh_joint[j] < 0) missing += " " + std::string(JointName(j));
+    if (mapping.bvh_joint[j] < 0 && j != J(Joint::Pelvis)) missing += " " + std::string(JointName(j));
   if (!missing.empty()) throw Error(mapping_file + ": landmarks not mapped:" + missing);
   return mapping;
 }

@@ -21,14 +21,19 @@
 // person facing +x has heading 0, facing +y has heading +pi/2.
 //
 // Landmarks (which BVH joint gives each canonical landmark, for every convention):
-//   pelvis   = the hips/root joint (Hips)
+//   pelvis   = the midpoint of the two hip joints. Not the root joint (Hips): where
+//              skeletons put it differs by convention (Bandai's sits 22 mm above the hip
+//              midpoint, CMU's 103 mm above and 36 mm behind), and a pelvis-aligned
+//              error measured at such a point is mostly that offset.
 //   l_hip    = the thigh joint (LeftUpLeg, UpperLeg_L)
 //   l_knee   = the shin joint (LeftLeg, LowerLeg_L)
 //   l_ankle  = the foot joint (LeftFoot, Foot_L)
 //   l_toe    = the toe joint, i.e. the ball of the foot (LeftToeBase, Toes_L, LeftToe)
 //   thorax   = the chest joint half-way up the spine (CMU Spine, Bandai Chest,
 //              Mixamo/LAFAN1 Spine1)
-//   neck     = the base of the neck (Neck; for CMU its Neck joint, which sits at Spine1)
+//   neck     = the neck joint just above the shoulder line (Neck; for CMU Neck1, since
+//              CMU's Neck sits at the top of Spine1, 50 mm below its shoulder joints,
+//              where Bandai's Neck is 35 mm above its shoulders and CMU's Neck1 30 mm)
 //   head     = a head-sphere centre: the Head joint moved along the head's own axis by
 //              kHeadCentreFraction x stature. The head's axis is the direction of the
 //              Head joint's End Site (or HeadTop_End child) when it has one of useful
@@ -129,9 +134,13 @@ void BvhRestPose(const Bvh& bvh, BvhPose& out);
 // For each canonical landmark, the BVH joint it comes from (index into Bvh::joints),
 // and the convention that was detected ("cmu", "bandai-namco", "mixamo", "lafan1",
 // "hdtrack", or "mapping file <path>").
+// bvh_joint value of a landmark that is no joint of the file: the pelvis, placed at
+// the midpoint of the hip joints.
+inline constexpr int kHipMidpoint = -1;
+
 struct JointMapping {
   std::string convention;
-  std::array<int, kNumJoints> bvh_joint{};
+  std::array<int, kNumJoints> bvh_joint{};  // index into Bvh::joints, or kHipMidpoint
   // hdtrack's own export: the joints are the landmarks themselves (head = head centre)
   // and the clip is already in the calibrated world frame (no levelling, no ground shift).
   bool landmarks_at_joints = false;
@@ -143,7 +152,8 @@ struct JointMapping {
 // convention and the joints it lacks when none matches.
 JointMapping DetectJointMapping(const Bvh& bvh);
 // Reads a mapping file: one `canonical_name bvh_joint_name` per line, '#' starts a
-// comment, blank lines ignored; every canonical landmark must be mapped exactly once.
+// comment, blank lines ignored; every canonical landmark must be mapped exactly once,
+// except the pelvis, which is the hip midpoint unless a line names a joint for it.
 // The BVH name is the rest of the line (it may contain spaces); an End Site is named
 // "<its joint>/End Site" (e.g. "LeftFoot/End Site" for a skeleton without toes).
 // The head is treated as a Head joint (moved to the head-sphere centre).
