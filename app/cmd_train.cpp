@@ -1,9 +1,11 @@
 // hdtrack train: the hierarchical model from motion capture (SPEC sections 1 and 3).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 
 #include "command.h"
+#include "hdtrack/core/augment.h"
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/hierarchical_model.h"
 #include "hdtrack/core/log.h"
@@ -15,6 +17,7 @@ namespace {
 struct TrainArgs {
   MocapInputArgs mocap;
   ModelOptions model;
+  AugmentOptions augment;
   std::string view = "side";
   std::string out;
 };
@@ -57,13 +60,24 @@ int RunTrain(TrainArgs& args) {
           std::to_string(SecondsSince(start)).substr(0, 4) + " s); training " +
           (args.model.dims == 3 ? std::string("3D") : "2D " + args.view + " view") + " model");
 
+  if (args.augment.copies > 0 || args.augment.mirror) {
+    if (args.model.dims == 2) throw Error("--augment: varies 3D poses; train a 2D model without it");
+    const std::size_t captured = mocap.clips.size();
+    mocap.clips = AugmentClips(mocap.clips, mocap.statures_mm, args.augment);
+    mocap.settings["augment"] = std::string(args.augment.mirror ? "mirrored, " : "") +
+                                std::to_string(args.augment.copies) + " varied copies per clip" +
+                                (args.augment.root_too ? " (root too)" : " (part nodes only)");
+    LogInfo("augmented: " + std::to_string(mocap.clips.size() - captured) + " mirrored or varied copies of " +
+            std::to_string(captured) + " clips");
+  }
   const auto train_start = std::chrono::steady_clock::now();
   ModelTrainReport report;
   HierarchicalModel model = HierarchicalModel::Train(mocap.clips, args.model, &report);
   const double train_seconds = SecondsSince(train_start);
   model.SetImportSettings(mocap.settings);
 
-  PrintReport(report, mocap.clips.size());
+  PrintReport(report, static_cast<std::size_t>(std::count_if(mocap.clips.begin(), mocap.clips.end(),
+                                                             [](const TrainingClip& c) { return c.trains_root; })));
   SaveModel(model, args.out);
   std::printf("model written to %s (training %.1f s, total %.1f s)\n", args.out.c_str(), train_seconds,
               SecondsSince(start));
@@ -100,6 +114,15 @@ Command RegisterTrain(CLI::App& app) {
                   "Projection of a 2D model: side (u = forward, v = up) or front (u = the person's left, v = up)")
       ->capture_default_str()
       ->check(CLI::IsMember({"side", "front"}));
+  cli->add_option("--augment", args->augment.copies,
+                  "Varied copies of each clip to train on besides it: shoulders and hips wider, the trunk "
+                  "leaning, the upper back stooping (core/include/hdtrack/core/augment.h)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cli->add_flag("--mirror", args->augment.mirror,
+                "Train on each clip's mirror image too (left and right exchanged), root node included");
+  cli->add_flag("--augment-root", args->augment.root_too,
+                "The varied copies train the root node and its HMM too (by default only the part nodes)");
   cli->add_option("--seed", args->model.seed, "Seed of the k-means++ initialisation")->capture_default_str();
   cli->add_option("--out", args->out, "Model file to write (.hdm)")->required();
   return {cli, [args] { return RunTrain(*args); }};

@@ -57,6 +57,7 @@ LoadedMocap LoadMocapClips(const MocapInputArgs& args) {
     conventions.insert(clip.convention);
     units.insert(clip.unit + " (" + Number(clip.mm_per_unit) + " mm)");
     loaded.clips.push_back({files[i], NormalisePoses(clip.poses)});
+    loaded.statures_mm.push_back(clip.stature_mm);
     progress.Update(static_cast<long>(i + 1));
   }
   progress.Finish();

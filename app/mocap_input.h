@@ -22,6 +22,7 @@ void AddMocapOptions(CLI::App* cli, MocapInputArgs& args);
 
 struct LoadedMocap {
   std::vector<TrainingClip> clips;  // body-centred, heading-normalised poses, one clip per file
+  std::vector<double> statures_mm;  // one per clip
   std::map<std::string, std::string> settings;  // fps, scale, mapping, conventions and units seen
 };
 

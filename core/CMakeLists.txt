@@ -20,6 +20,7 @@ add_library(hdtrack_core
   src/landmark_scorer.cpp
   src/tracker.cpp
   src/gait.cpp
+  src/augment.cpp
 )
 target_include_directories(hdtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hdtrack_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})

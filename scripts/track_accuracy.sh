@@ -16,8 +16,9 @@
 #   colour-layout term of the silhouette cost can use the occlusion of one leg by the
 #   other only when they differ.
 # Environment: FRAMES (60), STARTS ("30 120"), PARTICLES (250), NOISE (2), SEEDS ("1"), WALKS (file list),
-# VIEWS ("side oblique:45"), MODES ("landmarks silhouettes"), CLOTHES ("parts symmetric"),
-# TRACK_ARGS (more `track` options, e.g. "--colour-weight 0").
+# VIEWS ("side oblique:45"), MODES ("landmarks silhouettes"), CLOTHES ("parts symmetric"), LEVELS ("all root"),
+# TRACK_ARGS (more `track` options, e.g. "--colour-weight 0"), MOCAP_ARGS (more `train` and `synth`
+# options, e.g. "--mapping my.map").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=$(realpath "${HDTRACK:-build/release/app/hdtrack}")
@@ -31,7 +32,9 @@ seeds=${SEEDS:-1}
 views=${VIEWS:-side oblique:45}
 modes=${MODES:-landmarks silhouettes}
 clothes_list=${CLOTHES:-parts symmetric}
+levels_list=${LEVELS:-all root}
 read -r -a track_args <<< "${TRACK_ARGS:-}"
+read -r -a mocap_args <<< "${MOCAP_ARGS:-}"
 [ -x "$bin" ] || { echo "build first: cmake --preset release && cmake --build --preset release" >&2; exit 1; }
 d1=$data/mocap/bandai-namco/dataset-1
 default_walks=""
@@ -45,7 +48,7 @@ mkdir -p "$out"
 model=$out/model-dataset-2.hdm
 if [ ! -f "$model" ]; then
   echo "== training on $data/mocap/bandai-namco/dataset-2"
-  "$bin" -q train --mocap "$data/mocap/bandai-namco/dataset-2" --out "$model"
+  "$bin" -q train --mocap "$data/mocap/bandai-namco/dataset-2" --out "$model" "${mocap_args[@]}"
 fi
 
 # eval's text output -> "tracked% absolute pelvis-aligned px percent"
@@ -65,7 +68,8 @@ for walk in $walks; do
     dir=$out/$name/landmarks-side
     mkdir -p "$dir"
     "$bin" -q synth --mocap "$walk" --size 160x120 --frames "$frames" --out "$dir/video.mp4" \
-      --truth "$dir/truth.csv" --landmarks2d "$dir/lm.csv" --landmarks-parallel side --px-per-mm 0.1 --origin-px 100,400
+      --truth "$dir/truth.csv" --landmarks2d "$dir/lm.csv" --landmarks-parallel side --px-per-mm 0.1 --origin-px 100,400 \
+      "${mocap_args[@]}"
     for seed in $seeds; do
       "$bin" -q track --model "$model" --landmarks "$dir/lm.csv" --parallel side --px-per-mm 0.1 --origin-px 100,400 \
         --particles "$particles" --seed "$seed" --out "$dir/track-$seed.csv"
@@ -82,9 +86,9 @@ for walk in $walks; do
         mkdir -p "$dir"
         "$bin" -q synth --mocap "$walk" --view "$view" --size 640x480 --skip-frames "$start" --frames "$frames" \
           --noise "$noise" --clothes "$clothes" --out "$dir/video.mp4" --truth "$dir/truth.csv" --camera-out "$dir/camera.yml" \
-          --background-out "$dir/background.png" 2> "$dir/synth.log" ||
+          --background-out "$dir/background.png" "${mocap_args[@]}" 2> "$dir/synth.log" ||
           { echo "skip $name from frame $start: $(tail -1 "$dir/synth.log")" >&2; rm -rf "$dir"; continue; }
-        for levels in all root; do
+        for levels in $levels_list; do
           for seed in $seeds; do
             "$bin" -q track --video "$dir/video.mp4" --camera "$dir/camera.yml" --model "$model" \
               --background "$dir/background.png" --particles "$particles" --levels "$levels" --seed "$seed" \

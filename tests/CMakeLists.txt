@@ -24,6 +24,7 @@ hdtrack_add_test_suite(test_core
   test_metrics.cpp
   test_tracker.cpp
   test_gait.cpp
+  test_augment.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
 

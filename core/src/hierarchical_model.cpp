@@ -168,12 +168,18 @@ HierarchicalModel HierarchicalModel::Train(const std::vector<TrainingClip>& clip
   provenance.options = options;
   provenance.options.view = view;
   std::vector<Pose> poses;
+  std::vector<long> root_frames;  // the poses of the clips that train the root and its HMM
   for (const TrainingClip& clip : clips) {
     provenance.sources.push_back({clip.source, static_cast<long>(clip.poses.size())});
-    for (const Pose& p : clip.poses) poses.push_back(ProjectToView(p, view));
+    for (const Pose& p : clip.poses) {
+      if (clip.trains_root) root_frames.push_back(static_cast<long>(poses.size()));
+      poses.push_back(ProjectToView(p, view));
+    }
   }
   const long frames = static_cast<long>(poses.size());
-  if (frames < 2) throw Error("training needs at least 2 poses, got " + std::to_string(frames));
+  if (frames < 2 || root_frames.size() < 2)
+    throw Error("training needs at least 2 poses, got " + std::to_string(root_frames.size()) +
+                (frames > static_cast<long>(root_frames.size()) ? " that train the root" : ""));
 
   ModelTrainReport local_report;
   ModelTrainReport& rep = report ? *report : local_report;
@@ -186,11 +192,14 @@ HierarchicalModel HierarchicalModel::Train(const std::vector<TrainingClip>& clip
     const Part part = static_cast<Part>(index);
     const int joint_count = static_cast<int>(PartJoints(part).size());
     // The node's training matrix: one D-vector per pose.
-    Eigen::MatrixXd samples(joint_count * coords, frames);
-    for (long f = 0; f < frames; ++f) GatherJoints(PartJoints(part), coords, poses[f], samples.col(f));
+    const bool root = part == Part::Root;
+    const long count = root ? static_cast<long>(root_frames.size()) : frames;
+    Eigen::MatrixXd samples(joint_count * coords, count);
+    for (long k = 0; k < count; ++k)
+      GatherJoints(PartJoints(part), coords, poses[root ? root_frames[k] : k], samples.col(k));
     Eigenspace space = Eigenspace::Fit(samples, part == Part::Root ? options.root_energy : options.part_energy);
-    Eigen::MatrixXd projected(space.Dims(), frames);
-    for (long f = 0; f < frames; ++f) space.Project(samples.col(f), projected.col(f));
+    Eigen::MatrixXd projected(space.Dims(), count);
+    for (long k = 0; k < count; ++k) space.Project(samples.col(k), projected.col(k));
 
     MixtureFitOptions fit;
     fit.components = options.clusters;
@@ -206,12 +215,13 @@ HierarchicalModel HierarchicalModel::Train(const std::vector<TrainingClip>& clip
     node_report.dims = space.Dims();
     node_report.energy_kept = space.EnergyKept();
     node_report.components = mixture.Components();
-    node_report.log_likelihood_per_sample = node_report.mixture.final_log_likelihood / static_cast<double>(frames);
+    node_report.log_likelihood_per_sample = node_report.mixture.final_log_likelihood / static_cast<double>(count);
     rep.nodes.push_back(node_report);
 
-    if (part == Part::Root) {
+    if (root) {
       long start = 0;
       for (const TrainingClip& clip : clips) {
+        if (!clip.trains_root) continue;
         const long length = static_cast<long>(clip.poses.size());
         root_coords_per_clip.push_back(projected.middleCols(start, length));
         start += length;

@@ -66,6 +66,7 @@ struct ModelOptions {
 struct TrainingClip {
   std::string source;  // file it came from, recorded in the model
   PoseSequence poses;
+  bool trains_root = true;  // false: only the part nodes learn from it (augment.h)
 };
 
 // Where a model came from, saved with it.

@@ -1,0 +1,104 @@
+#include "hdtrack/core/augment.h"
+
+#include <numbers>
+#include <random>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "hdtrack/core/error.h"
+
+namespace hdtrack {
+namespace {
+
+constexpr std::array<Joint, 3> kLeftArm = {Joint::LShoulder, Joint::LElbow, Joint::LWrist};
+constexpr std::array<Joint, 3> kRightArm = {Joint::RShoulder, Joint::RElbow, Joint::RWrist};
+constexpr std::array<Joint, 4> kLeftLeg = {Joint::LHip, Joint::LKnee, Joint::LAnkle, Joint::LToe};
+constexpr std::array<Joint, 4> kRightLeg = {Joint::RHip, Joint::RKnee, Joint::RAnkle, Joint::RToe};
+constexpr std::array<Joint, 8> kAboveThorax = {Joint::Neck,      Joint::Head,   Joint::LShoulder, Joint::LElbow,
+                                               Joint::LWrist,    Joint::RShoulder, Joint::RElbow, Joint::RWrist};
+constexpr std::array<Joint, 9> kTrunk = {Joint::Thorax,    Joint::Neck,      Joint::Head,   Joint::LShoulder, Joint::LElbow,
+                                         Joint::LWrist,    Joint::RShoulder, Joint::RElbow, Joint::RWrist};
+
+template <std::size_t N>
+void Translate(Pose& pose, const std::array<Joint, N>& joints, const Eigen::Vector3d& by) {
+  for (Joint j : joints) pose.col(J(j)) += by;
+}
+
+// Each joint's counterpart on the other side (itself on the midline), in Joint order.
+constexpr std::array<int, kNumJoints> kMirrorJoint = {0, 5, 6, 7, 8, 1, 2, 3, 4, 9, 10, 11, 15, 16, 17, 12, 13, 14};
+
+// Rotates the joints about the body's left (+y) axis through `pivot`: forward > 0
+// tips the up direction towards +x.
+template <std::size_t N>
+void Tip(Pose& pose, const std::array<Joint, N>& joints, const Eigen::Vector3d pivot, double degrees) {
+  const Eigen::Matrix3d rotation =
+      Eigen::AngleAxisd(degrees * std::numbers::pi / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (Joint j : joints) pose.col(J(j)) = pivot + rotation * (pose.col(J(j)) - pivot);
+}
+
+// Unit vector from the right joint to the left one (the body's own left).
+Eigen::Vector3d Leftward(const Pose& pose, Joint left, Joint right) {
+  const Eigen::Vector3d across = pose.col(J(left)) - pose.col(J(right));
+  const double length = across.norm();
+  return length > 1e-9 ? Eigen::Vector3d(across / length) : Eigen::Vector3d::UnitY();
+}
+
+}  // namespace
+
+Pose VaryBody(const Pose& normalised, const BodyVariation& v) {
+  Pose pose = normalised;
+  const Eigen::Vector3d shoulders = v.shoulder_widening_mm * Leftward(pose, Joint::LShoulder, Joint::RShoulder);
+  Translate(pose, kLeftArm, shoulders);
+  Translate(pose, kRightArm, -shoulders);
+  const Eigen::Vector3d hips = v.hip_widening_mm * Leftward(pose, Joint::LHip, Joint::RHip);
+  Translate(pose, kLeftLeg, hips);
+  Translate(pose, kRightLeg, -hips);  // the hip midpoint, the pelvis, stays
+
+  Tip(pose, kTrunk, pose.col(J(Joint::Pelvis)), v.lean_deg);
+  Tip(pose, kAboveThorax, Eigen::Vector3d(pose.col(J(Joint::Thorax))), v.stoop_deg);
+  return pose;
+}
+
+Pose MirrorPose(const Pose& normalised) {
+  Pose mirrored = normalised;
+  for (int j = 0; j < kNumJoints; ++j) {
+    mirrored.col(j) = normalised.col(kMirrorJoint[j]);
+    mirrored(1, j) = -mirrored(1, j);
+  }
+  return mirrored;
+}
+
+std::vector<TrainingClip> AugmentClips(const std::vector<TrainingClip>& clips, const std::vector<double>& statures_mm,
+                                       const AugmentOptions& options) {
+  if (statures_mm.size() != clips.size()) throw Error("AugmentClips: one stature per clip expected");
+  if (options.copies < 0) throw Error("augmentation: the number of copies must not be negative");
+  std::vector<TrainingClip> out = clips;
+  std::vector<double> statures = statures_mm;
+  if (options.mirror)
+    for (std::size_t i = 0; i < clips.size(); ++i) {
+      TrainingClip mirrored{clips[i].source + " (mirrored)", {}, clips[i].trains_root};
+      mirrored.poses.reserve(clips[i].poses.size());
+      for (const Pose& pose : clips[i].poses) mirrored.poses.push_back(MirrorPose(pose));
+      out.push_back(std::move(mirrored));
+      statures.push_back(statures_mm[i]);
+    }
+  const std::vector<TrainingClip> bases = out;
+  std::mt19937_64 rng(options.seed);
+  auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  for (int copy = 1; copy <= options.copies; ++copy)
+    for (std::size_t i = 0; i < bases.size(); ++i) {
+      const double stature = statures[i];
+      const BodyVariation variation{.shoulder_widening_mm = uniform(0, options.max_shoulder_widening) * stature,
+                                    .hip_widening_mm = uniform(0, options.max_hip_widening) * stature,
+                                    .lean_deg = uniform(options.min_lean_deg, options.max_lean_deg),
+                                    .stoop_deg = uniform(0, options.max_stoop_deg)};
+      TrainingClip varied{bases[i].source + " (varied " + std::to_string(copy) + ")", {}, options.root_too};
+      varied.poses.reserve(bases[i].poses.size());
+      for (const Pose& pose : bases[i].poses) varied.poses.push_back(VaryBody(pose, variation));
+      out.push_back(std::move(varied));
+    }
+  return out;
+}
+
+}  // namespace hdtrack
