@@ -72,6 +72,34 @@ TEST(TrainCommand, WritesAModelThatLoads) {
   EXPECT_LT(root_only, 200.0);
 }
 
+TEST(TrainCommand, MirroredAndVariedCopiesAreTrainedOnAndRecorded) {
+  HDTRACK_REQUIRE_DATA(kWalks);
+  test::TempDir dir;
+  const std::string model_path = dir / "augmented.hdm";
+  const std::string log = dir / "train.log";
+  ASSERT_EQ(test::RunHdtrack("train --mocap " + Walk("dataset-2_walk_normal_001.bvh") +
+                                 " --mirror --augment 2 --clusters 8 --em-iters 20 --hmm-iters 4 --out " + model_path,
+                             log),
+            0)
+      << ReadText(log);
+  // The HMM learns from the walk and its mirror image; the part nodes from all six.
+  EXPECT_NE(ReadText(log).find("root HMM: 8 states, 2 sequences"), std::string::npos) << ReadText(log);
+  const HierarchicalModel model = LoadModel(model_path);
+  std::vector<std::string> sources;
+  for (const auto& source : model.Provenance().sources) sources.push_back(source.file);
+  ASSERT_EQ(sources.size(), 6u);
+  EXPECT_TRUE(sources[1].ends_with("(mirrored)")) << sources[1];
+  EXPECT_TRUE(sources[5].ends_with("(mirrored) (varied 2)")) << sources[5];
+  EXPECT_EQ(model.Provenance().import_settings.at("augment"), "mirrored, 2 varied copies per clip (part nodes only)");
+  // Mirrored walks make the mean pose symmetric.
+  const Pose mean = model.MeanPose();
+  EXPECT_NEAR(mean(1, J(Joint::LShoulder)), -mean(1, J(Joint::RShoulder)), 1e-6);
+  EXPECT_NEAR(mean(0, J(Joint::LWrist)), mean(0, J(Joint::RWrist)), 1e-6);
+
+  EXPECT_NE(test::RunHdtrack("train --mocap " + Walk("dataset-2_walk_normal_001.bvh") + " --augment -1 --out " +
+                             (dir / "bad.hdm"), log), 0);
+}
+
 TEST(TrainCommand, TrainsATwoDimensionalFrontViewModel) {
   HDTRACK_REQUIRE_DATA(kWalks);
   test::TempDir dir;

@@ -385,6 +385,30 @@ TEST(HierarchicalModel, NodesCoverTheirPartsAndReconstructionsCompose) {
   EXPECT_LT((model.MeanPose() - mean).cwiseAbs().maxCoeff(), 1e-9);
 }
 
+// Clips with trains_root = false (augment.h's varied copies) train the part nodes only:
+// the root node and its HMM are those of the other clips alone.
+TEST(HierarchicalModel, ClipsThatDoNotTrainTheRootTrainOnlyThePartNodes) {
+  const std::vector<TrainingClip> clips = SyntheticWalks(4, 60, 3);
+  std::vector<TrainingClip> with_extra = clips;
+  for (TrainingClip extra : SyntheticWalks(2, 60, 9)) {
+    for (Pose& pose : extra.poses) pose.row(1).array() *= 1.5;  // wider people
+    extra.trains_root = false;
+    with_extra.push_back(std::move(extra));
+  }
+  ModelTrainReport report;
+  const HierarchicalModel plain = HierarchicalModel::Train(clips, SmallOptions());
+  const HierarchicalModel model = HierarchicalModel::Train(with_extra, SmallOptions(), &report);
+  EXPECT_EQ(report.frames, 6 * 60);
+  EXPECT_EQ(model.Root().Space().Mean(), plain.Root().Space().Mean());
+  EXPECT_EQ(model.Root().Space().Eigenvalues(), plain.Root().Space().Eigenvalues());
+  EXPECT_EQ(model.Root().Mixture().Mean(0), plain.Root().Mixture().Mean(0));
+  EXPECT_EQ(model.RootHmm().Transition(), plain.RootHmm().Transition());
+  EXPECT_GT((model.Node(Part::LeftArm).Space().Mean() - plain.Node(Part::LeftArm).Space().Mean()).norm(), 1.0);
+
+  for (TrainingClip& clip : with_extra) clip.trains_root = false;
+  EXPECT_THROW(HierarchicalModel::Train(with_extra, SmallOptions()), Error);
+}
+
 TEST(HierarchicalModel, PartsReconstructHeldOutPosesBetterThanTheRoot) {
   const HierarchicalModel model = HierarchicalModel::Train(SyntheticWalks(6, 90, 1), SmallOptions());
   const std::vector<TrainingClip> held_out = SyntheticWalks(3, 90, 2);
