@@ -61,12 +61,13 @@ int RunTrain(TrainArgs& args) {
           (args.model.dims == 3 ? std::string("3D") : "2D " + args.view + " view") + " model");
 
   if (args.augment.copies > 0 || args.augment.mirror) {
-    if (args.model.dims == 2) throw Error("--augment: varies 3D poses; train a 2D model without it");
     const std::size_t captured = mocap.clips.size();
     mocap.clips = AugmentClips(mocap.clips, mocap.statures_mm, args.augment);
-    mocap.settings["augment"] = std::string(args.augment.mirror ? "mirrored, " : "") +
-                                std::to_string(args.augment.copies) + " varied copies per clip" +
-                                (args.augment.root_too ? " (root too)" : " (part nodes only)");
+    std::string augment = args.augment.mirror ? "mirrored" : "";
+    if (args.augment.copies > 0)
+      augment += (augment.empty() ? "" : ", ") + std::to_string(args.augment.copies) + " varied copies per clip" +
+                 (args.augment.root_too ? " (root too)" : " (part nodes only)");
+    mocap.settings["augment"] = augment;
     LogInfo("augmented: " + std::to_string(mocap.clips.size() - captured) + " mirrored or varied copies of " +
             std::to_string(captured) + " clips");
   }

@@ -17,8 +17,10 @@
 #   other only when they differ.
 # Environment: FRAMES (60), STARTS ("30 120"), PARTICLES (250), NOISE (2), SEEDS ("1"), WALKS (file list),
 # VIEWS ("side oblique:45"), MODES ("landmarks silhouettes"), CLOTHES ("parts symmetric"), LEVELS ("all root"),
-# TRACK_ARGS (more `track` options, e.g. "--colour-weight 0"), MOCAP_ARGS (more `train` and `synth`
-# options, e.g. "--mapping my.map").
+# TRACK_ARGS (more `track` options, e.g. "--colour-weight 0"), TRAIN_ARGS (more `train` options,
+# e.g. "--mirror"), MOCAP_ARGS (BVH import options for `train` and `synth`, e.g. "--mapping my.map";
+# every walk must suit them). The model is trained once per OUT_DIR: use a new OUT_DIR when
+# TRAIN_ARGS or MOCAP_ARGS change.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=$(realpath "${HDTRACK:-build/release/app/hdtrack}")
@@ -35,6 +37,7 @@ clothes_list=${CLOTHES:-parts symmetric}
 levels_list=${LEVELS:-all root}
 read -r -a track_args <<< "${TRACK_ARGS:-}"
 read -r -a mocap_args <<< "${MOCAP_ARGS:-}"
+read -r -a train_args <<< "${TRAIN_ARGS:-}"
 [ -x "$bin" ] || { echo "build first: cmake --preset release && cmake --build --preset release" >&2; exit 1; }
 d1=$data/mocap/bandai-namco/dataset-1
 default_walks=""
@@ -48,7 +51,7 @@ mkdir -p "$out"
 model=$out/model-dataset-2.hdm
 if [ ! -f "$model" ]; then
   echo "== training on $data/mocap/bandai-namco/dataset-2"
-  "$bin" -q train --mocap "$data/mocap/bandai-namco/dataset-2" --out "$model" "${mocap_args[@]}"
+  "$bin" -q train --mocap "$data/mocap/bandai-namco/dataset-2" --out "$model" "${mocap_args[@]}" "${train_args[@]}"
 fi
 
 # eval's text output -> "tracked% absolute pelvis-aligned px percent"

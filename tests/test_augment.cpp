@@ -94,6 +94,10 @@ TEST(Augment, ClipsGetVariedCopiesDrawnFromTheSeed) {
                            Distance(original.poses[5], Joint::LShoulder, Joint::RShoulder);
     EXPECT_GE(widened, -1e-9);
     EXPECT_LE(widened, 2 * 0.06 * (i % 2 ? 1600 : 1700) + 1e-9);
+    const double hips = Distance(out[i].poses[5], Joint::LHip, Joint::RHip) -
+                        Distance(original.poses[5], Joint::LHip, Joint::RHip);
+    EXPECT_GE(hips, -1e-9);
+    EXPECT_LE(hips, 2 * 0.025 * (i % 2 ? 1600 : 1700) + 1e-9);
   }
   // One variation per copy: a copy's shoulders are widened alike in every frame.
   auto width_gain = [&](int frame) {
@@ -118,6 +122,13 @@ TEST(Augment, ClipsGetVariedCopiesDrawnFromTheSeed) {
   EXPECT_TRUE(mirrored[3].trains_root);
   EXPECT_EQ(mirrored[3].poses[4], MirrorPose(clips[1].poses[4]));
   EXPECT_EQ(mirrored[7].source, "walk1 (mirrored) (varied 1)");
+  // A clip kept from the root keeps its copies from it too, even with root_too.
+  options.root_too = true;
+  clips[0].trains_root = false;
+  const std::vector<TrainingClip> kept = AugmentClips(clips, {1700, 1600}, options);
+  EXPECT_FALSE(kept[2].trains_root);  // walk0's mirror image
+  EXPECT_FALSE(kept[4].trains_root);  // walk0 varied
+  EXPECT_TRUE(kept[5].trains_root);   // walk1 varied
 }
 
 }  // namespace

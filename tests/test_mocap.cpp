@@ -336,8 +336,7 @@ TEST(MocapData, LandmarksAreTheSamePointsInBandaiAndCmu) {
     const MocapClip clip = LoadBvhClip(file);
     double neck_above_shoulders = 0;
     for (const Pose& pose : clip.poses) {
-      const Eigen::Vector3d hips = 0.5 * (pose.col(J(Joint::LHip)) + pose.col(J(Joint::RHip)));
-      ASSERT_LT((pose.col(J(Joint::Pelvis)) - hips).norm(), 1e-9);
+      ASSERT_LT((pose.col(J(Joint::Pelvis)) - HipMidpoint(pose)).norm(), 1e-9);
       neck_above_shoulders += pose(2, J(Joint::Neck)) - 0.5 * (pose(2, J(Joint::LShoulder)) + pose(2, J(Joint::RShoulder)));
     }
     neck_above_shoulders /= static_cast<double>(clip.poses.size());
@@ -497,6 +496,7 @@ TEST(MocapData, MappingFile) {
   expect_error("pelvis Hips\npelvis Spine\n", path + ":2: landmark 'pelvis' already mapped at line 1");
   expect_error("pelvis\n", path + ":1: expected `canonical_name bvh_joint_name`");
   expect_error("pelvis Hips\n", path + ": landmarks not mapped: l_hip");
+  expect_error("thorax Chest\n", path + ": landmarks not mapped: l_hip");  // the pelvis may be left out
 }
 
 // ---------------------------------------------------------------------------

@@ -93,7 +93,8 @@ std::vector<TrainingClip> AugmentClips(const std::vector<TrainingClip>& clips, c
                                     .hip_widening_mm = uniform(0, options.max_hip_widening) * stature,
                                     .lean_deg = uniform(options.min_lean_deg, options.max_lean_deg),
                                     .stoop_deg = uniform(0, options.max_stoop_deg)};
-      TrainingClip varied{bases[i].source + " (varied " + std::to_string(copy) + ")", {}, options.root_too};
+      TrainingClip varied{bases[i].source + " (varied " + std::to_string(copy) + ")", {},
+                          bases[i].trains_root && options.root_too};
       varied.poses.reserve(bases[i].poses.size());
       for (const Pose& pose : bases[i].poses) varied.poses.push_back(VaryBody(pose, variation));
       out.push_back(std::move(varied));

@@ -41,7 +41,7 @@ Pose WalkPose(const GaitParams& g, double t) {
   const double upper_arm = 0.186 * s, forearm = 0.146 * s;
   const double hip_half_width = 0.048 * s, shoulder_half_width = 0.125 * s;
 
-  // Body frame: x forward, y left, z up, pelvis at the origin.
+  // Body frame: x forward, y left, z up; the hips 0.02 s below the origin.
   Pose p = Pose::Zero();
   const double yaw = 4 * kDeg * std::sin(phase);  // pelvis turns with the forward leg
   const Eigen::Matrix3d pelvis_turn = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -76,7 +76,7 @@ Pose WalkPose(const GaitParams& g, double t) {
   };
   arm(J(Joint::LShoulder), J(Joint::LElbow), J(Joint::LWrist), +1, phase);
   arm(J(Joint::RShoulder), J(Joint::RElbow), J(Joint::RWrist), -1, phase + M_PI);
-  p.col(J(Joint::Pelvis)) = 0.5 * (p.col(J(Joint::LHip)) + p.col(J(Joint::RHip)));  // mocap.h's pelvis
+  p.col(J(Joint::Pelvis)) = HipMidpoint(p);  // mocap.h's pelvis, 0.02 s below the body origin
 
   // Lateral sway over the stance leg; the lowest foot point stands on the ground.
   const Eigen::Vector3d sway(0, -0.012 * s * std::sin(phase), 0);

@@ -74,7 +74,7 @@ std::optional<Eigen::Vector3d> OriginFromLandmarks(const Landmarks2d& landmarks,
     feet = camera.BackProjectToPlane(Eigen::Vector2d(centre_px.x(), landmarks(1, lowest)), 0.0);
   }
   if (!feet) return std::nullopt;
-  return Eigen::Vector3d(feet->x(), feet->y(), 0.53 * stature_mm);
+  return Eigen::Vector3d(feet->x(), feet->y(), kPelvisHeightPerStature * stature_mm);
 }
 
 FrameObservation LandmarkObservation(const LandmarkScorer& scorer, const Landmarks2d& landmarks, double stature_mm) {

@@ -164,7 +164,7 @@ RawLandmarks ExtractRawLandmarks(const Bvh& bvh, const JointMapping& mapping, in
     for (int j = 0; j < kNumJoints; ++j)
       if (mapping.bvh_joint[j] != kHipMidpoint) raw.poses[f].col(j) = fk.position[mapping.bvh_joint[j]];
     if (mapping.bvh_joint[J(Joint::Pelvis)] == kHipMidpoint)
-      raw.poses[f].col(J(Joint::Pelvis)) = 0.5 * (raw.poses[f].col(J(Joint::LHip)) + raw.poses[f].col(J(Joint::RHip)));
+      raw.poses[f].col(J(Joint::Pelvis)) = HipMidpoint(raw.poses[f]);
     // Absurd values would turn into inf/NaN further on (and NaN breaks sorting).
     if (!(raw.poses[f].cwiseAbs().maxCoeff() < 1e9))
       throw ErrorAt(bvh.path, bvh.motion_line + first_frame + f,
@@ -219,7 +219,8 @@ double MedianDistance(const PoseSequence& poses, Joint a, Joint b) {
 
 // Standing height from the skeleton, independent of the walking style (a stooped
 // "old" or "tired" walk gives the same stature as an upright one):
-//   H = ankle height + shank + thigh + pelvis above the hip joints
+//   H = ankle height + shank + thigh + pelvis above the hip joints (0 but when a
+//       mapping file names a pelvis joint)
 //       + pelvis-thorax + thorax-neck + neck-head centre + head radius (r H),
 // with segment lengths as medians over the clip (legs: mean of both sides), the
 // ankle height as the 5th percentile of the lower ankle's height (foot flat), and

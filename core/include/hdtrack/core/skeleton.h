@@ -44,4 +44,12 @@ using PoseSequence = std::vector<Pose>;
 // 2D landmarks in pixels, one column (u, v) per joint; NaN marks a missing landmark.
 using Landmarks2d = Eigen::Matrix<double, 2, kNumJoints>;
 
+// Where the pelvis landmark is (core/mocap.h): the midpoint of the hip joints.
+inline Eigen::Vector3d HipMidpoint(const Pose& pose) {
+  return 0.5 * (pose.col(J(Joint::LHip)) + pose.col(J(Joint::RHip)));
+}
+// The pelvis' height above the ground over stature, walking: Bandai Namco 0.536,
+// CMU 07_01 0.523 (mean over each walk).
+inline constexpr double kPelvisHeightPerStature = 0.53;
+
 }  // namespace hdtrack

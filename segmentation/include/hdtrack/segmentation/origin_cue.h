@@ -21,16 +21,15 @@
 #include <Eigen/Core>
 
 #include "hdtrack/core/camera.h"
+#include "hdtrack/core/skeleton.h"
 #include "hdtrack/segmentation/blob.h"
 
 namespace hdtrack::seg {
 
 struct OriginCueOptions {
   double vertical_ratio = 5.0 / 12.0;  // paper: origin row = box top + ratio * box height
-  // Ground: origin height above the ground / stature. The pelvis (the hip midpoint) of mocap
-  // walks sits at 0.52-0.54 of stature (Bandai Namco 0.536, CMU 07_01 0.523 as rendered by
-  // synth); `track` sets it from its model (Tracker::PelvisHeightPerStature).
-  double origin_height_ratio = 0.53;
+  // Ground: origin height above the ground / stature (the pelvis, i.e. the hip midpoint).
+  double origin_height_ratio = kPelvisHeightPerStature;
   double min_box_height_px = 8;        // smaller boxes give no cue
   int border_margin_px = 1;            // a box this close to the image edge is cut off there
 };
