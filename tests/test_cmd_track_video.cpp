@@ -154,14 +154,15 @@ TEST_F(TrackVideo, TwentyEmptyFramesAreNoPersonRowsThenTrackingResumes) {
 // From the side a walker and its mirror image (the other leg nearer) cast the same
 // binary silhouette; which leg covers the other does differ, and the colour-layout
 // term sees it when the legs differ in colour (synth's default clothes).
-// masculinity_001 from frame 30 measured 100.8 mm with binary silhouettes (the wrong
-// leg in front most of the time) and 29.2 mm with the colour term.
+// active_001 from frame 120 measured 96.6 mm with binary silhouettes (the wrong leg in
+// front much of the time) and 33.2 mm with the colour term (this suite's ten-walk model;
+// with the 30 walks of docs/BENCHMARKS.md 89.1 and 40.0).
 TEST_F(TrackVideo, FromTheSideTheColourLayoutTellsWhichLegIsNearer) {
-  const fs::path walk = test::SharedData() / "mocap/bandai-namco/dataset-1/dataset-1_walk_masculinity_001.bvh";
+  const fs::path walk = test::SharedData() / "mocap/bandai-namco/dataset-1/dataset-1_walk_active_001.bvh";
   if (!fs::exists(walk)) GTEST_SKIP() << walk << " not found";
   const std::string side = *dir_ / "side";
   ASSERT_EQ(test::RunHdtrack("-q synth --mocap " + walk.string() +
-                                 " --view side --size 640x480 --skip-frames 30 --frames 60 --noise 2 --out " + side +
+                                 " --view side --size 640x480 --skip-frames 120 --frames 60 --noise 2 --out " + side +
                                  ".mp4 --truth " + side + "-truth.csv --camera-out " + side + ".yml --background-out " +
                                  side + ".png",
                              side + "-synth.log"),

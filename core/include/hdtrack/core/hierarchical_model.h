@@ -46,11 +46,12 @@ ModelView ParseModelView(std::string_view name);
 Pose ProjectToView(const Pose& normalised, ModelView view);
 
 struct ModelOptions {
-  double root_energy = 0.90;  // eigen-energy share kept at the root (paper: 90 %)
+  double root_energy = 0.95;  // eigen-energy share kept at the root (paper: 90 %; 95 % and 80
+                              // components track unseen walks better: docs/BENCHMARKS.md)
   double part_energy = 0.995;  // ... and in the part nodes (paper: 95 %; 99 % halves the held-out
                                // reconstruction error, 99.5 % lets the tracker reach unseen styles:
                                // docs/BENCHMARKS.md)
-  int clusters = 50;          // mixture components per node (paper: 50)
+  int clusters = 80;          // mixture components per node (paper: 50)
   int em_iterations = 100;
   double em_tolerance = 1e-4;    // nats per sample
   double covariance_floor = 1e-3;  // share of each eigen-dimension's variance (mixture.h)
