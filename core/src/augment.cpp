@@ -73,31 +73,30 @@ std::vector<TrainingClip> AugmentClips(const std::vector<TrainingClip>& clips, c
                                        const AugmentOptions& options) {
   if (statures_mm.size() != clips.size()) throw Error("AugmentClips: one stature per clip expected");
   if (options.copies < 0) throw Error("augmentation: the number of copies must not be negative");
-  std::vector<TrainingClip> out = clips;
-  std::vector<double> statures = statures_mm;
+  // A copy of `base` with every pose passed through `vary`.
+  auto copy_of = [](const TrainingClip& base, const std::string& suffix, bool trains_root, auto vary) {
+    TrainingClip out{base.source + suffix, {}, trains_root};
+    out.poses.reserve(base.poses.size());
+    for (const Pose& pose : base.poses) out.poses.push_back(vary(pose));
+    return out;
+  };
+  const std::size_t bases = clips.size() * (options.mirror ? 2 : 1);
+  std::vector<TrainingClip> out;
+  out.reserve(bases * (1 + static_cast<std::size_t>(options.copies)));
+  out.insert(out.end(), clips.begin(), clips.end());
   if (options.mirror)
-    for (std::size_t i = 0; i < clips.size(); ++i) {
-      TrainingClip mirrored{clips[i].source + " (mirrored)", {}, clips[i].trains_root};
-      mirrored.poses.reserve(clips[i].poses.size());
-      for (const Pose& pose : clips[i].poses) mirrored.poses.push_back(MirrorPose(pose));
-      out.push_back(std::move(mirrored));
-      statures.push_back(statures_mm[i]);
-    }
-  const std::vector<TrainingClip> bases = out;
+    for (const TrainingClip& clip : clips) out.push_back(copy_of(clip, " (mirrored)", clip.trains_root, MirrorPose));
   std::mt19937_64 rng(options.seed);
   auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
   for (int copy = 1; copy <= options.copies; ++copy)
-    for (std::size_t i = 0; i < bases.size(); ++i) {
-      const double stature = statures[i];
+    for (std::size_t i = 0; i < bases; ++i) {
+      const double stature = statures_mm[i % clips.size()];  // a mirror image keeps its walk's stature
       const BodyVariation variation{.shoulder_widening_mm = uniform(0, options.max_shoulder_widening) * stature,
                                     .hip_widening_mm = uniform(0, options.max_hip_widening) * stature,
                                     .lean_deg = uniform(options.min_lean_deg, options.max_lean_deg),
                                     .stoop_deg = uniform(0, options.max_stoop_deg)};
-      TrainingClip varied{bases[i].source + " (varied " + std::to_string(copy) + ")", {},
-                          bases[i].trains_root && options.root_too};
-      varied.poses.reserve(bases[i].poses.size());
-      for (const Pose& pose : bases[i].poses) varied.poses.push_back(VaryBody(pose, variation));
-      out.push_back(std::move(varied));
+      out.push_back(copy_of(out[i], " (varied " + std::to_string(copy) + ")", out[i].trains_root && options.root_too,
+                            [&](const Pose& pose) { return VaryBody(pose, variation); }));
     }
   return out;
 }

@@ -197,7 +197,7 @@ HierarchicalModel HierarchicalModel::Train(const std::vector<TrainingClip>& clip
     Eigen::MatrixXd samples(joint_count * coords, count);
     for (long k = 0; k < count; ++k)
       GatherJoints(PartJoints(part), coords, poses[root ? root_frames[k] : k], samples.col(k));
-    Eigenspace space = Eigenspace::Fit(samples, part == Part::Root ? options.root_energy : options.part_energy);
+    Eigenspace space = Eigenspace::Fit(samples, root ? options.root_energy : options.part_energy);
     Eigen::MatrixXd projected(space.Dims(), count);
     for (long k = 0; k < count; ++k) space.Project(samples.col(k), projected.col(k));
 
