@@ -4,12 +4,17 @@ project(hdtrack VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE)
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
 option(HDTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(HDTRACK_BUILD_TESTS "Build tests and benchmarks" ON)
+option(HDTRACK_BUILD_TESTS "Build tests and benchmarks" ${PROJECT_IS_TOP_LEVEL})
+# Machine-specific code is opt-in: empty builds for the compiler's default target (what a
+# parent project or a distribution package gets); the presets set x86-64-v2. Programs
+# using the installed libraries need no such flag (v2 adds no wider vectors than Eigen's
+# default SSE2 layout; with an AVX level, build the users of the headers with it too).
+set(HDTRACK_MARCH "" CACHE STRING "-march= value for hdtrack's own code (e.g. x86-64-v2, native; empty: none)")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -18,7 +23,10 @@ endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
-  add_compile_options(-O2 -march=x86-64-v2)
+  add_compile_options(-O2)
+endif()
+if(HDTRACK_MARCH)
+  add_compile_options(-march=${HDTRACK_MARCH})
 endif()
 if(HDTRACK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
@@ -37,11 +45,18 @@ find_package(nlohmann_json 3 REQUIRED)
 # tests that need it skip with a message when it is absent. HDTRACK_DATA overrides at run time.
 set(HDTRACK_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared motion-capture and calibration data")
 
+include(GNUInstallDirs)
+# One version, from project(): the binary's --version and the CMake package.
+include(cmake/HdtrackLibrary.cmake)
+configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/include/hdtrack/core/version.h @ONLY)
+
 add_subdirectory(core)
 add_subdirectory(segmentation)
 add_subdirectory(calibration)
 add_subdirectory(render)
 add_subdirectory(app)
+
+include(cmake/HdtrackPackage.cmake)
 
 if(HDTRACK_BUILD_TESTS)
   enable_testing()

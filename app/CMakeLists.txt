@@ -10,6 +10,7 @@ add_executable(hdtrack
   cmd_segment.cpp
   cmd_synth.cpp
   background_options.cpp
+  gait_lab_outputs.cpp
   cmd_calibrate.cpp
   cmd_demo.cpp
 )

@@ -10,6 +10,7 @@
 #include "command.h"
 #include "hdtrack/core/camera.h"
 #include "hdtrack/core/error.h"
+#include "hdtrack/core/joint_angles.h"
 #include "hdtrack/core/log.h"
 #include "hdtrack/core/metrics.h"
 
@@ -19,7 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct EvalArgs {
-  std::string truth, estimate, camera, parallel, plot;
+  std::string truth, estimate, camera, parallel, plot, truth_angles;
   double figure_px = 160;
   bool json = false, per_frame = false;
 };
@@ -216,6 +217,30 @@ void WritePlot(const Evaluation& e, const std::string& path) {
   if (ec) throw Error(path + ": cannot rename the finished plot: " + ec.message());
 }
 
+// Joint angles (core/joint_angles.h): the mean absolute difference per angle.
+nlohmann::json GaitAngleErrorsJson(const GaitAngleErrors& errors) {
+  nlohmann::json json = {{"frames", errors.frames}};
+  for (int a = 0; a < kNumGaitAngles; ++a)
+    json[std::string(GaitAngleName(a))] =
+        std::isfinite(errors.mean_abs_deg[a]) ? nlohmann::json(errors.mean_abs_deg[a]) : nlohmann::json(nullptr);
+  return json;
+}
+
+void PrintGaitAngleErrors(const GaitAngleErrors& errors) {
+  if (errors.frames == 0) return;
+  std::printf("joint angles, mean absolute error (deg) over %ld frames:", errors.frames);
+  for (int a = 0; a < kNumGaitAngles; ++a)
+    std::printf("%s %s %.1f", a ? "," : "", std::string(GaitAngleName(a)).c_str(), errors.mean_abs_deg[a]);
+  std::printf("\n");
+}
+
+void WriteTruthAngles(const std::vector<TrackRow>& truth, const std::string& path) {
+  GaitAnglesCsvWriter writer(path);
+  for (const TrackRow& row : truth) writer.Write(row, ComputeGaitAngles(row));
+  writer.Close();
+  LogInfo("truth joint angles written to " + path);
+}
+
 int RunEval(const EvalArgs& args) {
   const std::vector<TrackRow> truth = ReadTrackCsv(args.truth);
   const std::vector<TrackRow> estimate = ReadTrackCsv(args.estimate);
@@ -227,10 +252,16 @@ int RunEval(const EvalArgs& args) {
     projection = ParallelProjectionForTruth(*view, args.figure_px, truth);
   }
   const Evaluation evaluation = Evaluate(truth, estimate, projection ? &*projection : nullptr);
-  if (args.json)
-    std::printf("%s\n", ToJson(evaluation, args).dump(2).c_str());
-  else
+  const GaitAngleErrors angle_errors = CompareGaitAngles(truth, estimate);
+  if (args.json) {
+    nlohmann::json json = ToJson(evaluation, args);
+    json["gait_angles_mean_abs_error_deg"] = GaitAngleErrorsJson(angle_errors);
+    std::printf("%s\n", json.dump(2).c_str());
+  } else {
     PrintText(evaluation, args);
+    PrintGaitAngleErrors(angle_errors);
+  }
+  if (!args.truth_angles.empty()) WriteTruthAngles(truth, args.truth_angles);
   if (!args.plot.empty()) {
     WritePlot(evaluation, args.plot);
     LogInfo("plot written to " + args.plot);
@@ -258,6 +289,8 @@ Command RegisterEval(CLI::App& app) {
   cli->add_flag("--json", args->json, "Print the figures (and the per-frame errors) as JSON");
   cli->add_flag("--per-frame", args->per_frame, "Also print the per-frame table");
   cli->add_option("--plot", args->plot, "Write a PNG plot of the error per frame");
+  cli->add_option("--truth-angles", args->truth_angles,
+                  "Write the truth's joint angles per frame (the CSV of track --angles) to compare with a track's");
   return {cli, [args] { return RunEval(*args); }};
 }
 

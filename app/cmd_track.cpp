@@ -12,6 +12,7 @@
 
 #include "background_options.h"
 #include "command.h"
+#include "gait_lab_outputs.h"
 #include "hdtrack/core/bvh_export.h"
 #include "hdtrack/core/camera.h"
 #include "hdtrack/core/error.h"
@@ -59,6 +60,7 @@ class InterruptGuard {
 struct TrackArgs {
   std::string video, camera, model, out, overlay, bvh, landmarks, parallel;
   BackgroundArgs background;
+  GaitLabArgs gait_lab;  // --trc, --angles, --angles-plot
   double stature_mm = 0;
   int particles = 250;
   std::string levels = "all";
@@ -280,6 +282,7 @@ struct Outputs {
   TrackSmoother smoother;
   std::deque<cv::Mat> pending_frames;  // overlay frames of the rows the smoother holds
   PoseSequence bvh_poses;  // kept only with --bvh: 432 bytes a frame
+  GaitLabOutputs gait_lab;
   bool want_bvh = false;
   long frames_in = 0;  // rows given to Add
   long rows = 0, ok = 0, lost = 0, no_person = 0;  // rows written
@@ -305,6 +308,7 @@ struct Outputs {
       pending_frames.pop_front();
     }
     if (want_bvh) bvh_poses.push_back(row.pose ? *row.pose : Pose::Constant(NAN));
+    gait_lab.Write(row);
   }
 };
 
@@ -343,6 +347,7 @@ void Finish(const TrackArgs& args, Outputs& outputs, double fps) {
   outputs.Flush();
   outputs.csv->Close();
   if (outputs.overlay) outputs.overlay->Close();
+  outputs.gait_lab.Close();
   if (outputs.want_bvh) {
     bool any = false;
     for (const Pose& pose : outputs.bvh_poses) any = any || std::isfinite(pose(0, 0));
@@ -403,6 +408,7 @@ int TrackSilhouettes(const TrackArgs& args) {
     outputs.overlay = std::make_unique<OverlayWriter>(args.overlay, fps, ImageProjection::Perspective(camera), &camera,
                                                       stature);
   outputs.want_bvh = !args.bvh.empty();
+  outputs.gait_lab.Open(args.gait_lab, fps);
 
   InterruptGuard guard;
   Progress progress("track", args.max_frames > 0 ? std::min(args.max_frames, video.FrameCountHint())
@@ -489,6 +495,7 @@ int TrackLandmarkFile(const TrackArgs& args) {
   Outputs outputs(args.smooth);
   outputs.csv = std::make_unique<TrackCsvWriter>(args.out);
   outputs.want_bvh = !args.bvh.empty();
+  outputs.gait_lab.Open(args.gait_lab, fps);
   const double overlay_stature = args.stature_mm > 0 ? args.stature_mm : tracker.ModelStatureMm();
   if (!args.overlay.empty())
     outputs.overlay = std::make_unique<OverlayWriter>(args.overlay, fps, projection, camera ? &*camera : nullptr,
@@ -592,6 +599,7 @@ Command RegisterTrack(CLI::App& app) {
   cli->add_option("--out", args->out, "track.csv (SPEC section 4), flushed row by row")->required();
   cli->add_option("--overlay", args->overlay, "Overlay video: fitted figure and skeleton, side view beside it");
   cli->add_option("--bvh", args->bvh, "BVH export of the tracked motion (loads in Blender)");
+  AddGaitLabOptions(cli, args->gait_lab);
   cli->add_option("--tune", args->tune, "Other tracker settings, KEY=VALUE (core/tracker.h), repeatable");
   cli->add_flag("--timing", args->timing, "Print where the time goes (also with --verbose)");
   return {cli, [args] { return RunTrack(*args); }};

@@ -6,12 +6,13 @@
 #include "command.h"
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/log.h"
+#include "hdtrack/core/version.h"
 
 int main(int argc, char** argv) {
   using namespace hdtrack;
   CLI::App app{"hdtrack: markerless monocular 3D tracking of walking people\n"
                "(hierarchical model of dynamics, Karaulova, Hall & Marshall 2002)"};
-  app.set_version_flag("--version", "hdtrack 0.1.0");
+  app.set_version_flag("--version", "hdtrack " HDTRACK_VERSION);
   bool quiet = false, verbose = false;
   app.add_flag("-q,--quiet", quiet, "Print only errors and requested results");
   app.add_flag("-v,--verbose", verbose, "Print more detail, and progress lines when not on a terminal");

@@ -11,5 +11,5 @@ add_library(hdtrack_calibration
   src/zhang.cpp
   src/calibrate.cpp
 )
-target_include_directories(hdtrack_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+hdtrack_public_library(hdtrack_calibration calibration)
 target_link_libraries(hdtrack_calibration PUBLIC hdtrack_core)

@@ -14,6 +14,8 @@ add_library(hdtrack_core
   src/mocap.cpp
   src/bvh_export.cpp
   src/track_csv.cpp
+  src/trc_export.cpp
+  src/joint_angles.cpp
   src/track_smoother.cpp
   src/projection.cpp
   src/metrics.cpp
@@ -22,7 +24,8 @@ add_library(hdtrack_core
   src/gait.cpp
   src/augment.cpp
 )
-target_include_directories(hdtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+hdtrack_public_library(hdtrack_core core)
+target_include_directories(hdtrack_core PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>)  # version.h
 target_link_libraries(hdtrack_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 target_include_directories(hdtrack_core PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(hdtrack_core PRIVATE nlohmann_json::nlohmann_json)

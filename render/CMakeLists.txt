@@ -12,5 +12,5 @@ add_library(hdtrack_render
   src/overlay.cpp
   src/view_camera.cpp
 )
-target_include_directories(hdtrack_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+hdtrack_public_library(hdtrack_render render)
 target_link_libraries(hdtrack_render PUBLIC hdtrack_core PRIVATE PkgConfig::OSMESA Threads::Threads)

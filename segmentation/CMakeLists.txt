@@ -8,7 +8,7 @@ add_library(hdtrack_segmentation
   src/segmenter.cpp
   src/evaluation.cpp
 )
-target_include_directories(hdtrack_segmentation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+hdtrack_public_library(hdtrack_segmentation segmentation)
 target_link_libraries(hdtrack_segmentation PUBLIC hdtrack_core)
 
 # The classification loop, once per x86-64 level; classify_dispatch.cpp picks at run time.

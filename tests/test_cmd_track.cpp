@@ -10,11 +10,16 @@
 #include <sstream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include "hdtrack/core/gait.h"
 #include "hdtrack/core/hierarchical_model.h"
+#include "hdtrack/core/joint_angles.h"
 #include "hdtrack/core/mocap.h"
 #include "hdtrack/core/projection.h"
 #include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/trc_export.h"
 #include "test_support.h"
 
 namespace hdtrack {
@@ -152,6 +157,53 @@ TEST_F(TrackCommand, BadInputIsAnErrorNamingTheProblem) {
                              dir_ / "log"),
             1);
   EXPECT_NE(ReadAll(dir_ / "log").find("bad.hdm"), std::string::npos) << ReadAll(dir_ / "log");
+}
+
+// The gait-lab files beside the track: the TRC's markers are the track's joints (m, Y
+// up), the angles CSV the angles of its rows, and eval's angle errors those of the
+// two angle sets. From exact side-view landmarks the tracked angles stay near the
+// truth's: measured mean absolute errors 1.2 (trunk) to 4.8 (ankle) degrees; bound 8.
+TEST_F(TrackCommand, WritesTheTrcAndTheJointAnglesOfTheTrack) {
+  const std::string out = dir_ / "track.csv", trc_path = dir_ / "track.trc", angles_path = dir_ / "angles.csv";
+  ASSERT_EQ(test::RunHdtrack(LandmarkArgs(out) + " --trc " + trc_path + " --angles " + angles_path +
+                                 " --angles-plot " + (dir_ / "angles.png"),
+                             dir_ / "log"),
+            0)
+      << ReadAll(dir_ / "log");
+  const auto rows = ReadTrackCsv(out);
+  const TrcFile trc = ReadTrc(trc_path);
+  EXPECT_EQ(trc.units, "m");
+  EXPECT_EQ(trc.data_rate, 30);
+  EXPECT_EQ(trc.markers.size(), static_cast<size_t>(kNumJoints));
+  ASSERT_EQ(trc.rows.size(), rows.size());
+  const auto angle_rows = ReadGaitAnglesCsv(angles_path);
+  ASSERT_EQ(angle_rows.size(), rows.size());
+  for (size_t f = 0; f < rows.size(); ++f) {
+    ASSERT_TRUE(rows[f].pose) << f;
+    EXPECT_EQ(trc.rows[f].frame, rows[f].frame + 1);
+    for (int j = 0; j < kNumJoints; ++j)
+      EXPECT_LT((trc.rows[f].xyz.col(j) - WorldMmToTrc(rows[f].pose->col(j))).cwiseAbs().maxCoeff(), 1.5e-6);
+    const GaitAngles expected = ComputeGaitAngles(*rows[f].pose);
+    EXPECT_EQ(angle_rows[f].frame, rows[f].frame);
+    for (int a = 0; a < kNumGaitAngles; ++a) EXPECT_NEAR(angle_rows[f].angles[a], expected[a], 2e-3) << f;
+  }
+  EXPECT_FALSE(cv::imread(dir_ / "angles.png").empty());
+
+  ASSERT_EQ(test::RunHdtrack("eval --truth " + (dir_ / "truth.csv") + " --estimate " + out + " --json",
+                             dir_ / "eval.json"),
+            0);
+  const auto json = nlohmann::json::parse(ReadAll(dir_ / "eval.json"));
+  const auto& errors = json.at("gait_angles_mean_abs_error_deg");
+  EXPECT_EQ(errors.at("frames").get<long>(), static_cast<long>(rows.size()));
+  const auto truth = ReadTrackCsv(dir_ / "truth.csv");
+  for (int a = 0; a < kNumGaitAngles; ++a) {
+    double sum = 0;
+    for (size_t f = 0; f < rows.size(); ++f)
+      sum += std::abs(ComputeGaitAngles(*truth[f].pose)[a] - ComputeGaitAngles(*rows[f].pose)[a]);
+    const double mean = sum / rows.size();
+    EXPECT_NEAR(errors.at(std::string(GaitAngleName(a))).get<double>(), mean, 1e-6) << GaitAngleName(a);
+    EXPECT_LT(mean, 8.0) << GaitAngleName(a);
+  }
 }
 
 }  // namespace

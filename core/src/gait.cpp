@@ -20,11 +20,9 @@ Eigen::Vector3d Down(double angle, double abduction = 0, double side = 0) {
       .normalized();
 }
 
-struct LegAngles { double hip, knee, foot; };
-
 // Angles of one leg at its own phase (0 = heel strike).
-LegAngles Leg(const GaitParams& g, double phase) {
-  LegAngles a;
+WalkLegAngles Leg(const GaitParams& g, double phase) {
+  WalkLegAngles a;
   a.hip = (7.5 + g.hip_swing_deg * std::cos(phase)) * kDeg;
   a.knee = (5 + 12 * Bump(phase, 0.12, 6) + g.knee_swing_deg * Bump(phase, 0.72, 5)) * kDeg;
   // Foot angle above horizontal: toe up at heel strike, roll-off at push-off.
@@ -49,7 +47,7 @@ Pose WalkPose(const GaitParams& g, double t) {
   const Eigen::Matrix3d shoulder_turn = Eigen::AngleAxisd(-1.5 * yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 
   auto leg = [&](int hip, int knee, int ankle, int toe, double side, double leg_phase) {
-    const LegAngles a = Leg(g, leg_phase);
+    const WalkLegAngles a = Leg(g, leg_phase);
     p.col(hip) = pelvis_turn * Eigen::Vector3d(0, side * hip_half_width, -0.02 * s);
     p.col(knee) = p.col(hip) + thigh * Down(a.hip);
     p.col(ankle) = p.col(knee) + shank * Down(a.hip - a.knee);
@@ -90,6 +88,11 @@ Pose WalkPose(const GaitParams& g, double t) {
   const Eigen::Vector3d travel = heading * Eigen::Vector3d(speed * t, 0, 0);
   for (int j = 0; j < kNumJoints; ++j) p.col(j) = origin + travel + heading * (p.col(j) + sway);
   return p;
+}
+
+WalkLegAngles WalkLegAnglesAt(const GaitParams& g, double t, bool left) {
+  const double phase = g.phase + 2 * M_PI * g.cadence_hz * t;
+  return Leg(g, left ? phase : phase + M_PI);
 }
 
 PoseSequence SynthesizeWalk(const GaitParams& params, int frames, double fps) {

@@ -24,6 +24,12 @@ struct GaitParams {
   double start_x_mm = 0, start_y_mm = 0;
 };
 
+// The angles that drive one leg at time t (radians): the thigh forward of straight
+// down, the knee's flexion (the shank is at hip - knee from straight down, in the
+// body's sagittal plane), and the foot's roll above its flat position.
+struct WalkLegAngles { double hip, knee, foot; };
+WalkLegAngles WalkLegAnglesAt(const GaitParams& params, double t_seconds, bool left);
+
 // Landmarks at time t seconds, world mm, z up, lowest foot point on z = 0.
 Pose WalkPose(const GaitParams& params, double t_seconds);
 // `frames` poses sampled at `fps`.
