@@ -8,7 +8,11 @@
 #include <cstdio>
 #include <deque>
 #include <memory>
+#include <filesystem>
+#include <fstream>
 #include <optional>
+
+#include <nlohmann/json.hpp>
 
 #include "background_options.h"
 #include "command.h"
@@ -20,6 +24,7 @@
 #include "hdtrack/core/landmark_scorer.h"
 #include "hdtrack/core/log.h"
 #include "hdtrack/core/mocap.h"
+#include "hdtrack/core/stature.h"
 #include "hdtrack/core/track_csv.h"
 #include "hdtrack/core/track_smoother.h"
 #include "hdtrack/core/tracker.h"
@@ -169,38 +174,48 @@ TrackerOptions TrackerOptionsFrom(const TrackArgs& args) {
   return options;
 }
 
-// What the first frames tell before tracking starts (read ahead, then the video is
-// read again from the start): the walking direction, from the origin cues' ground
-// track, and the stature: the median apparent stature of the blob (seg::OriginCue:
-// the height of the box-top ray above the feet on the ground) over frames showing
-// the whole person, over the walking figure's height per stature (ApparentHeightPerStature).
+// What the video tells before tracking starts (read ahead, then the video is read again
+// from the start): the walking direction, from the origin cues' ground track over the first
+// stretch of frames with a person, and readings of the stature: the blob's apparent stature
+// (seg::OriginCue: the height of the box-top ray above the feet on the ground) in every frame
+// showing the whole person, wherever they are in the first kReadAheadLimit frames (core/stature.h).
 // A stooping walk still reads low: give --stature-mm when it is known.
+constexpr int kHeadingFrames = 30;          // frames of the first stretch with a person
+constexpr int kStatureReadings = 60;        // whole-person frames wanted for the stature
+constexpr long kReadAheadLimit = 600;       // frames read at most before tracking starts
+constexpr double kHeadingMinTravelMm = 250;  // ground travel that gives the walking direction
+
 struct ReadAhead {
   std::optional<double> heading;
-  std::vector<double> statures;
+  std::vector<double> apparent_statures;  // mm, one per whole-person frame
+  long frames_read = 0;
 };
 
-ReadAhead ReadAheadFirstFrames(const std::string& video_path, seg::Segmenter& segmenter, const Camera& camera,
-                               double stature_mm) {
-  constexpr int kFrames = 30;
+ReadAhead ReadAheadFrames(const std::string& video_path, seg::Segmenter& segmenter, const Camera& camera,
+                          double stature_mm) {
   VideoReader reader(video_path);
   ReadAhead ahead;
   std::deque<Eigen::Vector2d> track;
+  bool first_stretch_over = false;
   cv::Mat frame;
-  while (reader.FramesRead() < kFrames && reader.Read(frame)) {
+  while (reader.FramesRead() < kReadAheadLimit && reader.Read(frame)) {
+    const bool heading_done = first_stretch_over || static_cast<int>(track.size()) >= kHeadingFrames;
+    const bool stature_done = stature_mm > 0 || static_cast<int>(ahead.apparent_statures.size()) >= kStatureReadings;
+    if (heading_done && stature_done) break;
     const seg::SegmentResult& result = segmenter.Segment(frame);
     if (!result.person) {
-      if (!track.empty()) break;  // only the first stretch with a person
+      first_stretch_over = first_stretch_over || !track.empty();
       continue;
     }
-    const auto cue = seg::EstimateOrigin(*result.person, camera, stature_mm > 0 ? stature_mm : 1700);
+    const auto cue = seg::EstimateOrigin(*result.person, camera, stature_mm > 0 ? stature_mm : kDefaultStatureMm);
     if (!cue) continue;
-    track.push_back(cue->origin_mm.head<2>());
+    if (!heading_done) track.push_back(cue->origin_mm.head<2>());
     if (cue->ground_valid && cue->feet_in_view && cue->head_in_view && std::isfinite(cue->apparent_stature_mm))
-      ahead.statures.push_back(cue->apparent_stature_mm);
+      ahead.apparent_statures.push_back(cue->apparent_stature_mm);
   }
+  ahead.frames_read = reader.FramesRead();
   segmenter.Reset();
-  ahead.heading = HeadingFromTrack(track, 250);
+  ahead.heading = HeadingFromTrack(track, kHeadingMinTravelMm);
   return ahead;
 }
 
@@ -211,16 +226,41 @@ double ApparentHeightPerStature(const Tracker& tracker) {
   return tracker.LandmarkHeightPerStature() + kHeadRadiusFraction + render::BodyRatios{}.toe;
 }
 
-double StatureFromReadAhead(const std::string& video_path, std::vector<double> statures, double height_per_stature) {
-  if (statures.size() < 3)
-    throw Error(video_path + ": cannot estimate the stature (fewer than 3 of the first 30 frames show the whole "
-                             "person standing on the ground): give --stature-mm");
-  std::nth_element(statures.begin(), statures.begin() + statures.size() / 2, statures.end());
-  const double stature = statures[statures.size() / 2] / height_per_stature;
-  if (stature < 1000 || stature > 2300)
-    throw Error(video_path + ": the estimated stature " + std::to_string(static_cast<int>(stature)) +
-                " mm is implausible (check the camera's ground plane): give --stature-mm");
-  return stature;
+// The stature to track with: given, estimated from the read-ahead, or (with a warning)
+// the default when the video does not show it.
+StatureEstimate ChooseStature(const TrackArgs& args, const ReadAhead& ahead, double height_per_stature) {
+  if (args.stature_mm > 0)
+    return {.stature_mm = args.stature_mm, .source = StatureSource::Given};
+  StatureEstimate estimate = EstimateStature(ahead.apparent_statures, height_per_stature, kDefaultStatureMm);
+  const std::string mm = std::to_string(static_cast<int>(std::lround(estimate.stature_mm)));
+  if (estimate.source == StatureSource::Fallback)
+    LogWarning(args.video + ": cannot estimate the stature (" + estimate.why_fallback + " in the first " +
+               std::to_string(ahead.frames_read) + " frames); tracking with " + mm +
+               " mm: give --stature-mm if it is known");
+  else
+    LogInfo("stature estimated from " + std::to_string(estimate.frames_used) + " frames (" +
+            std::to_string(estimate.frames_rejected) + " rejected): " + mm + " mm (give --stature-mm to set it)");
+  return estimate;
+}
+
+// What the track was made with, beside the CSV (`track.csv` -> `track.json`).
+void WriteTrackInfo(const std::string& csv_path, const StatureEstimate& stature, long frames) {
+  std::filesystem::path path(csv_path);
+  path.replace_extension(".json");
+  nlohmann::json info;
+  info["stature_mm"] = std::lround(stature.stature_mm);
+  info["stature_source"] = std::string(StatureSourceName(stature.source));
+  info["stature_frames_used"] = stature.frames_used;
+  info["stature_frames_rejected"] = stature.frames_rejected;
+  if (!stature.why_fallback.empty()) info["stature_why_fallback"] = stature.why_fallback;
+  info["frames"] = frames;
+  const std::string partial = path.string() + ".partial";
+  {
+    std::ofstream out(partial);
+    out << info.dump(2) << "\n";
+    if (!out) throw Error(partial + ": cannot write");
+  }
+  std::filesystem::rename(partial, path);
 }
 
 // Overlay (paper figure 10): the frame with the fitted figure tinted and outlined and
@@ -378,14 +418,10 @@ int TrackSilhouettes(const TrackArgs& args) {
 
   seg::Segmenter segmenter =
       seg::MakeSegmenter(BackgroundSourceFrom(args.background), args.video, SegmenterOptionsFrom(args.background));
-  const ReadAhead ahead = ReadAheadFirstFrames(args.video, segmenter, camera, args.stature_mm);
-  double stature = args.stature_mm;
-  if (stature <= 0) {
-    const Tracker probe(model, TrackerOptionsFrom(args));
-    stature = StatureFromReadAhead(args.video, ahead.statures, ApparentHeightPerStature(probe));
-    LogInfo("stature estimated from the first frames: " + std::to_string(static_cast<int>(std::lround(stature))) +
-            " mm (give --stature-mm to set it)");
-  }
+  const ReadAhead ahead = ReadAheadFrames(args.video, segmenter, camera, args.stature_mm);
+  const StatureEstimate stature_estimate =
+      ChooseStature(args, ahead, ApparentHeightPerStature(Tracker(model, TrackerOptionsFrom(args))));
+  const double stature = stature_estimate.stature_mm;
   VideoReader video(args.video);
   if (video.Width() != camera.width || video.Height() != camera.height)
     throw Error(args.video + ": frames are " + std::to_string(video.Width()) + "x" + std::to_string(video.Height()) +
@@ -452,6 +488,7 @@ int TrackSilhouettes(const TrackArgs& args) {
   progress.Finish();
   const auto t = Clock::now();
   Finish(args, outputs, fps);
+  WriteTrackInfo(args.out, stature_estimate, outputs.rows);
   timing.output += Seconds(t);
   Report(args, outputs, timing, Seconds(start), interrupted);
   return interrupted ? 130 : 0;

@@ -6,6 +6,7 @@
 
 #include "command.h"
 #include "hdtrack/core/augment.h"
+#include "hdtrack/core/body_build.h"
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/hierarchical_model.h"
 #include "hdtrack/core/log.h"
@@ -47,6 +48,17 @@ void PrintReport(const ModelTrainReport& report, std::size_t clips) {
               h.iterations);
 }
 
+// Where each node's variance lies among the captured clips (body_build.h DecomposeVariance).
+void PrintVariance(const std::vector<NodeVariance>& nodes, int bodies, std::size_t clips) {
+  std::printf("variance of the %zu captured clips (%d bodies), share of each node's total:\n", clips, bodies);
+  std::printf("%-11s %14s %16s %14s %13s\n", "node", "between people", "between walks", "within a walk", "total mm^2");
+  for (const NodeVariance& n : nodes) {
+    const double total = std::max(n.total, 1e-12);
+    std::printf("%-11s %13.1f%% %15.1f%% %13.1f%% %13.0f\n", n.name.c_str(), 100 * n.between_bodies / total,
+                100 * n.between_walks / total, 100 * n.within_walk / total, n.total);
+  }
+}
+
 int RunTrain(TrainArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   if (args.model.dims == 2) args.model.view = ParseModelView(args.view);
@@ -60,15 +72,20 @@ int RunTrain(TrainArgs& args) {
           std::to_string(SecondsSince(start)).substr(0, 4) + " s); training " +
           (args.model.dims == 3 ? std::string("3D") : "2D " + args.view + " view") + " model");
 
-  if (args.augment.copies > 0 || args.augment.mirror) {
+  PrintVariance(DecomposeVariance(mocap.clips, args.model.dims == 3 ? ModelView::ThreeD : args.model.view),
+                mocap.bodies, mocap.clips.size());
+  if (args.augment.copies > 0 || args.augment.mirror || args.augment.other_bodies > 0) {
     const std::size_t captured = mocap.clips.size();
     mocap.clips = AugmentClips(mocap.clips, mocap.statures_mm, args.augment);
     std::string augment = args.augment.mirror ? "mirrored" : "";
     if (args.augment.copies > 0)
       augment += (augment.empty() ? "" : ", ") + std::to_string(args.augment.copies) + " varied copies per clip" +
                  (args.augment.root_too ? " (root too)" : " (part nodes only)");
+    if (args.augment.other_bodies > 0)
+      augment += (augment.empty() ? "" : ", ") + std::string("each clip on ") +
+                 std::to_string(args.augment.other_bodies) + " other bodies";
     mocap.settings["augment"] = augment;
-    LogInfo("augmented: " + std::to_string(mocap.clips.size() - captured) + " mirrored or varied copies of " +
+    LogInfo("augmented: " + std::to_string(mocap.clips.size() - captured) + " mirrored, varied or retargeted copies of " +
             std::to_string(captured) + " clips");
   }
   const auto train_start = std::chrono::steady_clock::now();
@@ -122,6 +139,11 @@ Command RegisterTrain(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cli->add_flag("--mirror", args->augment.mirror,
                 "Train on each clip's mirror image too (left and right exchanged), root node included");
+  cli->add_option("--other-bodies", args->augment.other_bodies,
+                  "Each captured walk also retargeted onto this many other people's builds found among the "
+                  "clips (bone lengths; core/include/hdtrack/core/body_build.h), root node included")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cli->add_flag("--augment-root", args->augment.root_too,
                 "The varied copies train the root node and its HMM too (by default only the part nodes)");
   cli->add_option("--seed", args->model.seed, "Seed of the k-means++ initialisation")->capture_default_str();

@@ -2,6 +2,7 @@
 
 #include <set>
 
+#include "hdtrack/core/body_build.h"
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/log.h"
 #include "hdtrack/core/mocap.h"
@@ -56,16 +57,21 @@ LoadedMocap LoadMocapClips(const MocapInputArgs& args) {
                " fps, " + clip.convention + ", unit " + clip.unit + ", stature " + Number(clip.stature_mm) + " mm");
     conventions.insert(clip.convention);
     units.insert(clip.unit + " (" + Number(clip.mm_per_unit) + " mm)");
-    loaded.clips.push_back({files[i], NormalisePoses(clip.poses)});
-    loaded.statures_mm.push_back(clip.stature_mm);
+    PoseSequence poses = NormalisePoses(clip.poses);
+    for (Pose& pose : poses) pose *= kTrainingStatureMm / clip.stature_mm;  // proportions kept, size removed
+    loaded.clips.push_back({files[i], std::move(poses)});
+    loaded.statures_mm.push_back(kTrainingStatureMm);
     progress.Update(static_cast<long>(i + 1));
   }
   progress.Finish();
+  loaded.bodies = AssignBodies(loaded.clips);
   loaded.settings["fps"] = args.fps > 0 ? Number(args.fps) : "file rate";
   loaded.settings["mocap_scale"] = args.mocap_scale > 0 ? Number(args.mocap_scale) : "detected";
   if (!args.mapping.empty()) loaded.settings["mapping"] = args.mapping;
   loaded.settings["conventions"] = Join(conventions);
   loaded.settings["units"] = Join(units);
+  loaded.settings["stature_mm"] = Number(kTrainingStatureMm) + " (every clip scaled to it)";
+  loaded.settings["bodies"] = std::to_string(loaded.bodies);
   return loaded;
 }
 

@@ -21,13 +21,15 @@ struct MocapInputArgs {
 void AddMocapOptions(CLI::App* cli, MocapInputArgs& args);
 
 struct LoadedMocap {
-  std::vector<TrainingClip> clips;  // body-centred, heading-normalised poses, one clip per file
-  std::vector<double> statures_mm;  // one per clip
+  std::vector<TrainingClip> clips;  // body-centred, heading-normalised poses scaled to kTrainingStatureMm,
+                                    // one clip per file, each with its body id (body_build.h)
+  std::vector<double> statures_mm;  // one per clip (kTrainingStatureMm: the poses are scaled to it)
+  int bodies = 0;                   // distinct builds among the clips
   std::map<std::string, std::string> settings;  // fps, scale, mapping, conventions and units seen
 };
 
-// Every BVH under the given paths (FindMocapFiles), loaded, resampled and
-// normalised. A missing, unreadable or malformed file is an hdtrack::Error naming it.
+// Every BVH under the given paths (FindMocapFiles), loaded, resampled, normalised and
+// scaled to kTrainingStatureMm. A missing, unreadable or malformed file is an hdtrack::Error naming it.
 LoadedMocap LoadMocapClips(const MocapInputArgs& args);
 
 }  // namespace hdtrack::app

@@ -23,6 +23,8 @@ add_library(hdtrack_core
   src/tracker.cpp
   src/gait.cpp
   src/augment.cpp
+  src/body_build.cpp
+  src/stature.cpp
 )
 hdtrack_public_library(hdtrack_core core)
 target_include_directories(hdtrack_core PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>)  # version.h

@@ -25,6 +25,7 @@ hdtrack_add_test_suite(test_core
   test_tracker.cpp
   test_gait.cpp
   test_augment.cpp
+  test_body_build.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
 

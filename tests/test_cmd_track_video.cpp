@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "hdtrack/core/hierarchical_model.h"
@@ -149,6 +151,70 @@ TEST_F(TrackVideo, TwentyEmptyFramesAreNoPersonRowsThenTrackingResumes) {
       Evaluate(after_truth, MeanPoseTrack(LoadModel(*dir_ / "model.hdm"), after_estimate), nullptr).mpjpe_aligned_mm.mean;
   std::printf("after the gap: tracked %.1f mm, mean pose %.1f mm\n", after, mean_pose);
   EXPECT_LT(after, 0.9 * mean_pose);
+}
+
+// The track's record beside the CSV (track.csv -> track.json).
+nlohmann::json TrackInfo(const std::string& csv) {
+  return nlohmann::json::parse(ReadAll(fs::path(csv).replace_extension(".json").string()));
+}
+
+// The walker enters after 1.5 s of the empty scene: the stature comes from the frames that
+// show them, wherever they are. Bound: the readings of this walk (a stooping style reads
+// low; docs/BENCHMARKS.md) came within 4 % of the capture's stature.
+TEST_F(TrackVideo, AWalkerWhoEntersLateHasTheStatureEstimated) {
+  const std::string late_video = *dir_ / "late.mp4";
+  {
+    VideoReader in(*dir_ / "video.mp4");
+    const cv::Mat empty = cv::imread(*dir_ / "background.png");
+    VideoWriter out(late_video, 30, empty.size());
+    for (int e = 0; e < 45; ++e) out.Write(empty);
+    cv::Mat frame;
+    for (int f = 0; f < 30 && in.Read(frame); ++f) out.Write(frame);
+    out.Close();
+  }
+  const std::string out = *dir_ / "late.csv";
+  ASSERT_EQ(test::RunHdtrack(TrackArgs(late_video, out), *dir_ / "late.log"), 0) << ReadAll(*dir_ / "late.log");
+  const std::vector<TrackRow> rows = ReadTrackCsv(out);
+  ASSERT_EQ(rows.size(), 75u);
+  for (int f = 45; f < 75; ++f) EXPECT_EQ(rows[f].status, TrackStatus::Ok) << "frame " << f;
+  const nlohmann::json info = TrackInfo(out);
+  EXPECT_EQ(info.at("stature_source"), "estimated");
+  EXPECT_GE(info.at("stature_frames_used").get<int>(), 20);
+  const double truth = LoadBvhClip((test::SharedData() / kHeldOut).string()).stature_mm;
+  std::printf("late walker: stature %d mm from %d frames, capture %.0f mm\n", info.at("stature_mm").get<int>(),
+              info.at("stature_frames_used").get<int>(), truth);
+  EXPECT_NEAR(info.at("stature_mm").get<double>(), truth, 0.04 * truth);
+}
+
+// No frame shows the whole person (the head above the image): the run goes on with the
+// default stature, says so, and records it.
+TEST_F(TrackVideo, WithoutAFrameShowingTheWholePersonTheStatureFallsBack) {
+  const std::string cut_video = *dir_ / "cut.mp4", cut_background = *dir_ / "cut.png";
+  const cv::Mat empty = cv::imread(*dir_ / "background.png");
+  const cv::Mat up = (cv::Mat_<double>(2, 3) << 1, 0, 0, 0, 1, -0.35 * empty.rows);  // shift every frame up
+  auto shifted = [&](const cv::Mat& frame) {
+    cv::Mat out;
+    cv::warpAffine(frame, out, up, frame.size(), cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+    return out;
+  };
+  cv::imwrite(cut_background, shifted(empty));
+  {
+    VideoReader in(*dir_ / "video.mp4");
+    VideoWriter out(cut_video, 30, empty.size());
+    cv::Mat frame;
+    for (int f = 0; f < 20 && in.Read(frame); ++f) out.Write(shifted(frame));
+    out.Close();
+  }
+  const std::string out = *dir_ / "cut.csv", log = *dir_ / "cut.log";
+  const std::string args = "-q track --video " + cut_video + " --camera " + (*dir_ / "camera.yml") + " --model " +
+                           (*dir_ / "model.hdm") + " --background " + cut_background + " --out " + out;
+  ASSERT_EQ(test::RunHdtrack(args, log), 0) << ReadAll(log);
+  EXPECT_NE(ReadAll(log).find("cannot estimate the stature"), std::string::npos) << ReadAll(log);
+  EXPECT_EQ(ReadTrackCsv(out).size(), 20u);
+  const nlohmann::json info = TrackInfo(out);
+  EXPECT_EQ(info.at("stature_source"), "fallback");
+  EXPECT_EQ(info.at("stature_mm"), 1700);
+  EXPECT_TRUE(info.contains("stature_why_fallback"));
 }
 
 // From the side a walker and its mirror image (the other leg nearer) cast the same

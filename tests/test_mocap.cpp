@@ -222,7 +222,7 @@ double LowestFoot(const Pose& pose) {
 
 // Bones whose two landmarks come from BVH joints joined by a single rigid offset in
 // every built-in convention; the others (neck-shoulder through the clavicle, the
-// spine and neck chains) legitimately change length a little.
+// spine and neck chains) legitimately change length a little (up to 17 mm in CMU 02_02).
 bool RigidBone(const Bone& bone) {
   const Joint child = static_cast<Joint>(bone.child);
   return child != Joint::Thorax && child != Joint::Neck && child != Joint::Head && child != Joint::LShoulder &&
@@ -253,7 +253,9 @@ TEST(MocapData, EveryFileLoadsWithPlausibleLandmarks) {
       ASSERT_TRUE(pose.allFinite());
       const double foot = LowestFoot(pose);
       lowest = std::min(lowest, foot);
-      if (foot < 30.0) ++frames_on_ground;
+      // CMU's feet ride higher while walking than standing (10_04: 5-10 mm standing,
+      // 30-58 mm walking, the ground being the lowest point of the clip).
+      if (foot < (cmu ? 60.0 : 30.0)) ++frames_on_ground;
       // Upright: head above thorax above pelvis.
       EXPECT_GT(pose(2, J(Joint::Head)), pose(2, J(Joint::Thorax)));
       EXPECT_GT(pose(2, J(Joint::Thorax)), pose(2, J(Joint::Pelvis)));
@@ -270,7 +272,7 @@ TEST(MocapData, EveryFileLoadsWithPlausibleLandmarks) {
       }
       const std::string name = std::string(JointName(bone.parent)) + "-" + std::string(JointName(bone.child));
       EXPECT_GT(shortest, 40.0) << name;
-      EXPECT_LT(longest - shortest, RigidBone(bone) ? 1.0 : 15.0) << name;
+      EXPECT_LT(longest - shortest, RigidBone(bone) ? 1.0 : 20.0) << name;
     }
   }
   // The Bandai Namco actors share one skeleton: the stature must not depend on the

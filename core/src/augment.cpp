@@ -1,11 +1,14 @@
 #include "hdtrack/core/augment.h"
 
+#include <algorithm>
+#include <map>
 #include <numbers>
 #include <random>
 #include <string>
 
 #include <Eigen/Geometry>
 
+#include "hdtrack/core/body_build.h"
 #include "hdtrack/core/error.h"
 
 namespace hdtrack {
@@ -69,17 +72,52 @@ Pose MirrorPose(const Pose& normalised) {
   return mirrored;
 }
 
+namespace {
+
+// Each captured clip on up to options.other_bodies builds of other bodies (one build per
+// body: the median bone lengths over all its clips' frames), drawn without replacement.
+template <typename CopyOf>
+void AppendOtherBodies(const std::vector<TrainingClip>& clips, const AugmentOptions& options, std::mt19937_64& rng,
+                       CopyOf copy_of, std::vector<TrainingClip>& out) {
+  if (options.other_bodies <= 0) return;
+  std::map<int, PoseSequence> frames_of_body;
+  for (const TrainingClip& clip : clips) {
+    if (clip.body < 0) throw Error("augmentation onto other bodies: " + clip.source + " has no body id");
+    PoseSequence& frames = frames_of_body[clip.body];
+    frames.insert(frames.end(), clip.poses.begin(), clip.poses.end());
+  }
+  std::map<int, BoneLengths> build_of_body;
+  for (const auto& [body, frames] : frames_of_body) build_of_body[body] = MedianBoneLengths(frames);
+  for (const TrainingClip& clip : clips) {
+    std::vector<int> others;
+    for (const auto& [body, build] : build_of_body)
+      if (body != clip.body) others.push_back(body);
+    std::shuffle(others.begin(), others.end(), rng);
+    others.resize(std::min(others.size(), static_cast<std::size_t>(options.other_bodies)));
+    for (int body : others) {
+      const BoneLengths& build = build_of_body.at(body);
+      TrainingClip copy = copy_of(clip, " (on body " + std::to_string(body) + ")", clip.trains_root,
+                                  [&](const Pose& pose) { return Retarget(pose, build); });
+      copy.body = body;
+      out.push_back(std::move(copy));
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<TrainingClip> AugmentClips(const std::vector<TrainingClip>& clips, const std::vector<double>& statures_mm,
                                        const AugmentOptions& options) {
   if (statures_mm.size() != clips.size()) throw Error("AugmentClips: one stature per clip expected");
   if (options.copies < 0) throw Error("augmentation: the number of copies must not be negative");
   // A copy of `base` with every pose passed through `vary`.
   auto copy_of = [](const TrainingClip& base, const std::string& suffix, bool trains_root, auto vary) {
-    TrainingClip out{base.source + suffix, {}, trains_root};
+    TrainingClip out{base.source + suffix, {}, trains_root, base.body};
     out.poses.reserve(base.poses.size());
     for (const Pose& pose : base.poses) out.poses.push_back(vary(pose));
     return out;
   };
+  if (options.other_bodies < 0) throw Error("augmentation: the number of other bodies must not be negative");
   const std::size_t bases = clips.size() * (options.mirror ? 2 : 1);
   std::vector<TrainingClip> out;
   out.reserve(bases * (1 + static_cast<std::size_t>(options.copies)));
@@ -98,6 +136,7 @@ std::vector<TrainingClip> AugmentClips(const std::vector<TrainingClip>& clips, c
       out.push_back(copy_of(out[i], " (varied " + std::to_string(copy) + ")", out[i].trains_root && options.root_too,
                             [&](const Pose& pose) { return VaryBody(pose, variation); }));
     }
+  AppendOtherBodies(clips, options, rng, copy_of, out);
   return out;
 }
 

@@ -42,12 +42,16 @@ struct AugmentOptions {
   double min_lean_deg = -5, max_lean_deg = 15;
   double max_stoop_deg = 20;
   bool root_too = false;  // the copies train the root and its HMM too, not only the part nodes
+  // Each captured clip also retargeted (body_build.h Retarget) onto this many of the other
+  // bodies among the clips (clip.body ids; drawn by the seed, all of them when fewer): the
+  // same walk by another person's build. These copies train the root too: their motion is real.
+  int other_bodies = 0;
   std::uint64_t seed = 1;
 };
 
 // clips with their mirror images appended when asked ("<source> (mirrored)"), then
-// `copies` varied copies of each of these ("<source> (varied k)"); statures_mm[i] is
-// clip i's stature.
+// `copies` varied copies of each of these ("<source> (varied k)"), then each clip on
+// `other_bodies` other builds ("<source> (on body k)"); statures_mm[i] is clip i's stature.
 std::vector<TrainingClip> AugmentClips(const std::vector<TrainingClip>& clips, const std::vector<double>& statures_mm,
                                        const AugmentOptions& options);
 

@@ -68,6 +68,7 @@ struct TrainingClip {
   std::string source;  // file it came from, recorded in the model
   PoseSequence poses;
   bool trains_root = true;  // false: only the part nodes learn from it (augment.h)
+  int body = -1;            // which person's build it is (body_build.h AssignBodies); -1: not known
 };
 
 // Where a model came from, saved with it.
