@@ -54,7 +54,8 @@ nlohmann::json ToJson(const Evaluation& e, const EvalArgs& args) {
                     {"with_person", e.frames_with_person}, {"estimated", e.frames_estimated},
                     {"tracked", e.frames_tracked}, {"lost", e.frames_lost},
                     {"no_person_reported", e.frames_no_person_reported}, {"false_positives", e.false_positives},
-                    {"estimate_rows_unmatched", e.estimate_rows_unmatched}, {"tracked_percent", e.tracked_percent}};
+                    {"estimate_rows_unmatched", e.estimate_rows_unmatched}, {"tracked_percent", e.tracked_percent},
+                    {"legs_swapped", e.frames_legs_swapped}};
   json["mpjpe_mm"] = StatsJson(e.mpjpe_mm);
   json["mpjpe_pelvis_aligned_mm"] = StatsJson(e.mpjpe_aligned_mm);
   for (int p = 0; p < kNumParts; ++p) {
@@ -103,6 +104,9 @@ void PrintText(const Evaluation& e, const EvalArgs& args) {
   };
   line("absolute", e.mpjpe_mm);
   line("pelvis-aligned", e.mpjpe_aligned_mm);
+  std::printf("legs swapped (left and right the wrong way round): %ld of %ld frames = %.1f %%\n",
+              e.frames_legs_swapped, e.frames_estimated,
+              100.0 * static_cast<double>(e.frames_legs_swapped) / static_cast<double>(e.frames_estimated));
   std::printf("%-18s %10s %15s\n", "part (mean mm)", "absolute", "pelvis-aligned");
   for (int p = 1; p < kNumParts; ++p)
     std::printf("%-18s %10.1f %15.1f\n", std::string(PartName(static_cast<Part>(p))).c_str(), e.part_mm[p].mean,

@@ -69,7 +69,8 @@ summarise() {
   awk '/^tracked/ {for (i = 1; i <= NF; ++i) if ($i == "=") t = $(i + 1)}
        /^absolute/ {a = $2} /^pelvis-aligned/ {p = $2}
        /^2D error/ {px = $4; for (i = 1; i <= NF; ++i) if ($i == "%") pc = $(i - 1)}
-       END {printf "%s %s %s %s %s\n", t, a, p, px, pc}'
+       /^legs swapped/ {for (i = 1; i <= NF; ++i) if ($i == "of") {sw = $(i - 1); fr = $(i + 1)}}
+       END {printf "%s %s %s %s %s %s %s\n", t, a, p, px, pc, sw, fr}'
 }
 
 # Draws `walk` in each view, clothes and body and tracks it with `model`; rows to results.
@@ -116,13 +117,13 @@ for walk in "${held_bandai[@]}"; do
 done
 
 echo
-echo "columns: group, walk, observation, levels, seed, tracked %, MPJPE absolute mm, pelvis-aligned mm, 2D px, % of figure height"
+echo "columns: group, walk, observation, levels, seed, tracked %, MPJPE absolute mm, pelvis-aligned mm, 2D px, % of figure height, frames with the legs swapped, frames estimated"
 report() {
-  awk -v title="$1" -v field="$2" '
-    {key = $field " " $4; n[key]++; t[key] += $6; a[key] += $7; p[key] += $8; pc[key] += $10
+  printf "\n%-34s %5s %9s %10s %14s %9s %8s  %s\n" "$1" runs tracked% absolute pelvis-aligned "% height" swapped% "worst clip"
+  awk -v field="$2" '
+    {key = $field " " $4; n[key]++; t[key] += $6; a[key] += $7; p[key] += $8; pc[key] += $10; sw[key] += $11; fr[key] += $12
      if ($8 > worst[key]) {worst[key] = $8; which[key] = $2}}
-    END {printf "\n%-34s %5s %9s %10s %14s %9s  %s\n", title, "runs", "tracked%", "absolute", "pelvis-aligned", "% height", "worst clip"
-         for (k in n) printf "%-34s %5d %9.1f %10.1f %14.1f %9.2f  %s %.1f\n", k, n[k], t[k]/n[k], a[k]/n[k], p[k]/n[k], pc[k]/n[k], which[k], worst[k]}' "$results" | sort
+    END {for (k in n) printf "%-34s %5d %9.1f %10.1f %14.1f %9.2f %8.1f  %s %.1f\n", k, n[k], t[k]/n[k], a[k]/n[k], p[k]/n[k], pc[k]/n[k], 100*sw[k]/fr[k], which[k], worst[k]}' "$results" | sort
 }
 report "by observation and levels" 3
 report "by group and levels" 1

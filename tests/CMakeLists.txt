@@ -70,3 +70,8 @@ hdtrack_add_test_suite(test_seg
   test_seg_command.cpp
 )
 target_link_libraries(test_seg PRIVATE hdtrack_segmentation)
+
+# The speed yardstick: MOG2's frame rate on a video's frames (scripts/speed_ratio.sh).
+add_executable(hdtrack_mog2_rate bench/mog2_rate.cpp)
+target_link_libraries(hdtrack_mog2_rate PRIVATE ${OpenCV_LIBS})
+target_include_directories(hdtrack_mog2_rate PRIVATE ${OpenCV_INCLUDE_DIRS})

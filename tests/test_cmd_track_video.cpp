@@ -92,7 +92,7 @@ TEST_F(TrackVideo, HeldOutWalkBelowTheBoundWhichTheMeanPoseMisses) {
   EXPECT_GE(tracked.tracked_percent, 98);
   // Bound: this walk (model of 10 dataset-2 walks) measured 56-59 mm with binary
   // silhouettes, 52.8 mm with the colour-layout term; the 17 unseen oblique:45 segments
-  // of scripts/track_accuracy.sh (full dataset-2 model) 28-104 mm, mean 52; the mean
+  // of scripts/style_accuracy.sh (full dataset-2 model) 28-104 mm, mean 52; the mean
   // pose gives 115 mm here. 70 mm leaves room for seed-to-seed spread.
   constexpr double kBoundMm = 70;
   std::printf("held-out walk, pelvis-aligned MPJPE: tracked %.1f mm\n", tracked.mpjpe_aligned_mm.mean);

@@ -45,6 +45,26 @@ TEST(Metrics, TranslationOnlyErrorVanishesWhenPelvisAligned) {
   EXPECT_FALSE(e.has_2d);
 }
 
+// The sagittal mirror image of a walking pose (left and right legs exchanged): what a side
+// view cannot tell from the walk itself.
+TEST(Metrics, FramesWithTheLegsExchangedAreCountedSwapped) {
+  const auto truth = WalkRows(20);
+  auto estimate = truth;
+  for (int f = 0; f < 20; f += 4) {  // frames 0, 4, 8, 12, 16
+    Pose& pose = *estimate[f].pose;
+    for (auto [l, r] : {std::pair{Joint::LKnee, Joint::RKnee}, {Joint::LAnkle, Joint::RAnkle}, {Joint::LToe, Joint::RToe}}) {
+      const Eigen::Vector3d left = pose.col(J(l)) - pose.col(J(Joint::LHip)), right = pose.col(J(r)) - pose.col(J(Joint::RHip));
+      pose.col(J(l)) = pose.col(J(Joint::LHip)) + right;
+      pose.col(J(r)) = pose.col(J(Joint::RHip)) + left;
+    }
+  }
+  const Evaluation e = Evaluate(truth, estimate);
+  EXPECT_EQ(e.frames_legs_swapped, 4);  // frame 0 and at mid-stance the legs are level: hardly swapped
+  for (int f = 0; f < 20; ++f)
+    if (f % 4 != 0) EXPECT_FALSE(e.frames[f].legs_swapped) << f;
+  EXPECT_EQ(Evaluate(truth, truth).frames_legs_swapped, 0);
+}
+
 TEST(Metrics, CountsMissingLostAndFalsePositiveFrames) {
   auto truth = WalkRows(10);
   truth[9].pose.reset();

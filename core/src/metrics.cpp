@@ -45,12 +45,29 @@ ErrorStats Summarise(const std::vector<double>& values) {
 
 namespace {
 
+// The leg joints below the hips, and each one's counterpart on the other side.
+constexpr std::array<Joint, 6> kLowerLegJoints = {Joint::LKnee, Joint::LAnkle, Joint::LToe,
+                                                  Joint::RKnee, Joint::RAnkle, Joint::RToe};
+constexpr std::array<Joint, 6> kOtherSide = {Joint::RKnee, Joint::RAnkle, Joint::RToe,
+                                             Joint::LKnee, Joint::LAnkle, Joint::LToe};
+
+bool LegsSwapped(const Pose& estimate_aligned, const Pose& truth_aligned) {
+  double own = 0, exchanged = 0;
+  for (std::size_t i = 0; i < kLowerLegJoints.size(); ++i) {
+    const auto e = estimate_aligned.col(J(kLowerLegJoints[i]));
+    own += (e - truth_aligned.col(J(kLowerLegJoints[i]))).norm();
+    exchanged += (e - truth_aligned.col(J(kOtherSide[i]))).norm();
+  }
+  return exchanged < own;
+}
+
 void EvaluateFrame(const Pose& estimate, const Pose& truth, const ImageProjection* projection,
                    FrameEvaluation& out) {
   out.has_estimate = true;
   const Pose estimate_aligned = PelvisAligned(estimate), truth_aligned = PelvisAligned(truth);
   out.mpjpe_mm = MeanJointError(estimate, truth);
   out.mpjpe_aligned_mm = MeanJointError(estimate_aligned, truth_aligned);
+  out.legs_swapped = LegsSwapped(estimate_aligned, truth_aligned);
   for (int p = 0; p < kNumParts; ++p) {
     const auto joints = PartJoints(static_cast<Part>(p));
     out.part_mm[p] = MeanJointError(estimate, truth, joints);
@@ -101,6 +118,7 @@ Evaluation Evaluate(const std::vector<TrackRow>& truth, const std::vector<TrackR
       if (estimate_row && estimate_row->pose) {
         ++result.frames_estimated;
         EvaluateFrame(*estimate_row->pose, *truth_row.pose, projection, frame);
+        if (frame.legs_swapped) ++result.frames_legs_swapped;
         mpjpe.push_back(frame.mpjpe_mm);
         aligned.push_back(frame.mpjpe_aligned_mm);
         for (int p = 0; p < kNumParts; ++p) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <numbers>
 
 #include "hdtrack/core/error.h"
@@ -47,6 +48,19 @@ double ChainStatureMm(const PoseSequence& poses) {
   return chain / (1.0 - kHeadRadiusFraction);
 }
 
+// A model trained on poses scaled to one stature (body_build.h; its import settings say
+// which) has that stature exactly, in mocap.h's definition, the one a person's stature
+// is given in. Older models: the skeleton chain over the component means, which reads a
+// few per cent off (walking poses bend), so the scale and the stature estimate are biased.
+double TrainedStatureMm(const HierarchicalModel& model, const PoseSequence& means) {
+  const auto& settings = model.Provenance().import_settings;
+  if (const auto it = settings.find("stature_mm"); it != settings.end()) {
+    const double stature = std::strtod(it->second.c_str(), nullptr);
+    if (stature > 0) return stature;
+  }
+  return ChainStatureMm(means);
+}
+
 double WrapAngle(double angle) { return std::remainder(angle, 2 * kPi); }
 
 // Index of the first cumulative entry >= u (cumulative ends at 1).
@@ -76,7 +90,7 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
     model.PoseFromRoot(mixture.Mean(c), pose);
     ModelPoseToNormalised(pose, means[c]);
   }
-  model_stature_mm_ = ChainStatureMm(means);
+  model_stature_mm_ = TrainedStatureMm(model, means);
   std::vector<double> heights;
   for (const Pose& mean : means) heights.push_back(mean.row(2).maxCoeff() - mean.row(2).minCoeff());
   landmark_height_per_stature_ = Median(heights) / model_stature_mm_;

@@ -11,6 +11,11 @@
 // height: mean error / mean truth figure height (the vertical extent of the
 // projected truth joints), as the paper reports "3.8 px with a 160 px figure".
 //
+// Legs swapped: seen from the side a walker and its mirror image (the other leg nearer)
+// cast nearly the same silhouette. A frame's legs are swapped when the estimate's knees,
+// ankles and toes (pelvis-aligned) lie nearer the truth's with left and right exchanged
+// than the truth's own.
+//
 // Counting: a truth frame "has a person" when its row has coordinates. Of those,
 // "estimated" frames have estimate coordinates (any status) and are the frames
 // errors are averaged over; "tracked" frames have status ok. tracked % =
@@ -49,6 +54,7 @@ struct FrameEvaluation {
   std::array<double, kNumParts> part_mm{}, part_aligned_mm{};
   std::array<double, kNumJoints> joint_mm{};   // absolute, per joint
   double error_px = NAN, figure_height_px = NAN;
+  bool legs_swapped = false;
 };
 
 struct Evaluation {
@@ -56,6 +62,7 @@ struct Evaluation {
   long frames_with_person = 0, frames_estimated = 0, frames_tracked = 0;
   long frames_lost = 0, frames_no_person_reported = 0;  // on frames with a person
   long false_positives = 0;          // estimate ok where truth has no person
+  long frames_legs_swapped = 0;      // of the frames estimated
   long estimate_rows_unmatched = 0;  // estimate rows with no truth row
   double tracked_percent = 0;        // tracked / with person
   ErrorStats mpjpe_mm, mpjpe_aligned_mm;
