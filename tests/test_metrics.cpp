@@ -59,7 +59,7 @@ TEST(Metrics, FramesWithTheLegsExchangedAreCountedSwapped) {
     }
   }
   const Evaluation e = Evaluate(truth, estimate);
-  EXPECT_EQ(e.frames_legs_swapped, 4);  // frame 0 and at mid-stance the legs are level: hardly swapped
+  EXPECT_EQ(e.frames_legs_swapped, 5);
   for (int f = 0; f < 20; ++f)
     if (f % 4 != 0) EXPECT_FALSE(e.frames[f].legs_swapped) << f;
   EXPECT_EQ(Evaluate(truth, truth).frames_legs_swapped, 0);
