@@ -15,6 +15,7 @@ option(HDTRACK_BUILD_TESTS "Build tests and benchmarks" ${PROJECT_IS_TOP_LEVEL})
 # using the installed libraries need no such flag (v2 adds no wider vectors than Eigen's
 # default SSE2 layout; with an AVX level, build the users of the headers with it too).
 set(HDTRACK_MARCH "" CACHE STRING "-march= value for hdtrack's own code (e.g. x86-64-v2, native; empty: none)")
+option(HDTRACK_FUZZ "Build only the readers' libFuzzer targets (fuzz/), with clang, ASan and UBSan" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -27,6 +28,15 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
 endif()
 if(HDTRACK_MARCH)
   add_compile_options(-march=${HDTRACK_MARCH})
+endif()
+if(HDTRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HDTRACK_FUZZ needs clang (libFuzzer): configure with the fuzz preset")
+  endif()
+  # Everything instrumented for coverage; UB aborts so libFuzzer records it as a finding.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 if(HDTRACK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
@@ -51,8 +61,13 @@ include(cmake/HdtrackLibrary.cmake)
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/include/hdtrack/core/version.h @ONLY)
 
 add_subdirectory(core)
-add_subdirectory(segmentation)
 add_subdirectory(calibration)
+if(HDTRACK_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
+  return()
+endif()
+add_subdirectory(segmentation)
 add_subdirectory(render)
 add_subdirectory(app)
 

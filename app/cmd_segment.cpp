@@ -165,6 +165,9 @@ int RunSegment(SegmentArgs args) {
       throw Error(args.camera + ": camera is " + std::to_string(camera->width) + "x" + std::to_string(camera->height) +
                   ", the video " + args.video + " is " + std::to_string(video.Width()) + "x" +
                   std::to_string(video.Height()));
+    if (args.stature_mm == 0)
+      throw Error("--camera needs --stature-mm, the person's height in mm (500-2500): segment places the person "
+                  "on the ground from it (track estimates it; segment does not)");
     if (!(args.stature_mm >= 500 && args.stature_mm <= 2500))
       throw Error("--stature-mm " + std::to_string(args.stature_mm) + ": expected the person's height, 500-2500 mm");
   }

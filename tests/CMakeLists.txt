@@ -75,3 +75,9 @@ target_link_libraries(test_seg PRIVATE hdtrack_segmentation)
 add_executable(hdtrack_mog2_rate bench/mog2_rate.cpp)
 target_link_libraries(hdtrack_mog2_rate PRIVATE ${OpenCV_LIBS})
 target_include_directories(hdtrack_mog2_rate PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# Bad input for every reader (camera, BVH, CSVs, point files, videos, boards).
+hdtrack_add_test_suite(test_readers
+  test_readers.cpp
+)
+target_link_libraries(test_readers PRIVATE hdtrack_core hdtrack_calibration)

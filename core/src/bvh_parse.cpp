@@ -234,6 +234,7 @@ void ParseHierarchy(Cursor& cursor, Bvh& bvh) {
   bvh.joints.push_back(std::move(root));
   ParseJointBody(cursor, bvh, 0, brace, 0);
   const std::string_view next = cursor.PeekToken();
+  if (next == "ROOT" || next == "}") cursor.Token();  // so the message names the token's line
   if (next == "ROOT") throw cursor.ErrorHere("more than one ROOT is not supported");
   if (next == "}") throw cursor.ErrorHere("unbalanced '}' after the ROOT joint");
 }
@@ -245,14 +246,17 @@ void ParseMotionHeader(Cursor& cursor, Bvh& bvh) {
   if (token == "Frames") cursor.Expect(":");
   else if (token != "Frames:") throw cursor.ErrorHere("expected 'Frames:', found " + Cursor::Describe(token));
   bvh.num_frames = cursor.Integer("the frame count");
-  if (bvh.num_frames < 0) throw cursor.ErrorHere("negative frame count");
+  if (bvh.num_frames < 1)
+    throw cursor.ErrorHere("frame count " + std::to_string(bvh.num_frames) + ": expected at least one frame");
   if (bvh.num_channels == 0) throw cursor.ErrorHere("the hierarchy declares no channels");
   cursor.Expect("Frame");
   token = cursor.Token();
   if (token == "Time") cursor.Expect(":");
   else if (token != "Time:") throw cursor.ErrorHere("expected 'Frame Time:', found " + Cursor::Describe(token));
   bvh.frame_time = cursor.Number("the frame time");
-  if (!(bvh.frame_time > 0)) throw cursor.ErrorHere("expected a positive frame time");
+  // 10 kHz to one frame in 10 s: beyond that the value is not a frame time in seconds.
+  if (!(bvh.frame_time >= 1e-4 && bvh.frame_time <= 10))
+    throw cursor.ErrorHere("frame time " + std::to_string(bvh.frame_time) + ": expected seconds per frame, 0.0001 to 10");
 }
 
 void ParseMotion(Cursor& cursor, Bvh& bvh) {

@@ -147,79 +147,185 @@ std::optional<Eigen::Vector3d> Camera::BackProjectToPlane(const Eigen::Vector2d&
 
 namespace {
 
+std::string Shape(int rows, int cols) { return std::to_string(rows) + "x" + std::to_string(cols); }
+
+// OpenCV 4.6 swaps the parts of a parse error: the "file(line): what" text is in
+// e.func. Returns "line N: what" for those, OpenCV's description otherwise.
+std::string OpenCvReadError(const cv::Exception& e, const std::string& path) {
+  if (e.code != cv::Error::StsParseError) return e.err;
+  const std::string& text = e.func;
+  const std::string prefix = path + "(";
+  const std::size_t close = text.find("): ");
+  if (text.rfind(prefix, 0) == 0 && close != std::string::npos)
+    return "line " + text.substr(prefix.size(), close - prefix.size()) + ": " + text.substr(close + 3);
+  return text.empty() ? e.err : text;
+}
+
+// The declared shape of an opencv-matrix node, checked before OpenCV reads it
+// (OpenCV asserts on a disagreeing shape and allocates whatever rows x cols says).
+struct MatShape {
+  int rows = 0, cols = 0;
+};
+
+MatShape ReadMatShape(const cv::FileNode& node, const std::string& path, const char* key, const std::string& expected) {
+  constexpr int kMaxSide = 64;  // far above any camera key's size
+  const auto side = [&](const char* name) {
+    const cv::FileNode n = node[name];
+    const double v = n.isInt() || n.isReal() ? static_cast<double>(n) : -1;
+    if (!(v >= 1 && v <= kMaxSide) || v != std::floor(v))
+      throw Error(path + ": key '" + key + "': '" + name + "' must be a whole number from 1 to " +
+                  std::to_string(kMaxSide) + " (" + expected + ")");
+    return static_cast<int>(v);
+  };
+  MatShape shape{side("rows"), side("cols")};
+  const cv::FileNode data = node["data"];
+  if (!data.isSeq() || data.size() != static_cast<size_t>(shape.rows) * static_cast<size_t>(shape.cols))
+    throw Error(path + ": key '" + key + "': 'data' must list rows x cols = " +
+                std::to_string(shape.rows * shape.cols) + " numbers (" + expected + ")");
+  if (node["dt"].isString()) {
+    const std::string dt = node["dt"].string();
+    if (dt.size() != 1 || std::string("ucwsifd").find(dt[0]) == std::string::npos)
+      throw Error(path + ": key '" + key + "': 'dt' is '" + dt + "', expected a one-channel type such as d (" +
+                  expected + ")");
+  } else {
+    throw Error(path + ": key '" + key + "': missing 'dt' (" + expected + ")");
+  }
+  return shape;
+}
+
 cv::Mat ReadMat(const cv::FileStorage& fs, const std::string& path, const char* key, int rows, int cols) {
+  const std::string expected = "expected a " + Shape(rows, cols) + " opencv-matrix";
+  const cv::FileNode node = fs[key];
+  if (node.empty()) throw Error(path + ": missing key '" + key + "' (" + expected + ")");
+  if (!node.isMap()) throw Error(path + ": key '" + key + "' is not an opencv-matrix (" + expected + ")");
+  const MatShape shape = ReadMatShape(node, path, key, expected);
+  if (shape.rows * shape.cols != rows * cols)
+    throw Error(path + ": key '" + key + "' is " + Shape(shape.rows, shape.cols) + ", " + expected);
   cv::Mat m;
-  fs[key] >> m;
-  if (m.empty()) throw Error(path + ": missing key '" + key + "' (expected a " + std::to_string(rows) + "x" +
-                             std::to_string(cols) + " opencv-matrix)");
-  if (m.total() != static_cast<size_t>(rows * cols))
-    throw Error(path + ": key '" + key + "' has " + std::to_string(m.rows) + "x" + std::to_string(m.cols) +
-                " values, expected " + std::to_string(rows) + "x" + std::to_string(cols));
+  try {
+    node >> m;
+  } catch (const cv::Exception& e) {
+    throw Error(path + ": key '" + key + "': malformed opencv-matrix (" + expected + "): " + OpenCvReadError(e, path));
+  }
+  if (m.total() != static_cast<size_t>(rows * cols) || m.channels() != 1)
+    throw Error(path + ": key '" + key + "' does not hold " + Shape(rows, cols) + " numbers (" + expected + ")");
   m.convertTo(m, CV_64F);
-  return m.reshape(1, rows);
+  m = m.reshape(1, rows);
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c)
+      if (!std::isfinite(m.at<double>(r, c)))
+        throw Error(path + ": key '" + key + "': entry (" + std::to_string(r) + ", " + std::to_string(c) +
+                    ") is not a finite number");
+  return m;
 }
 
 double ReadReal(const cv::FileStorage& fs, const std::string& path, const char* key) {
   const cv::FileNode n = fs[key];
-  if (n.empty() || (!n.isReal() && !n.isInt())) throw Error(path + ": missing or non-numeric key '" + std::string(key) + "'");
-  return static_cast<double>(n);
+  if (n.empty()) throw Error(path + ": missing key '" + std::string(key) + "' (expected a number)");
+  if (!n.isReal() && !n.isInt()) throw Error(path + ": key '" + std::string(key) + "' is not a number");
+  const double value = static_cast<double>(n);
+  if (!std::isfinite(value)) throw Error(path + ": key '" + std::string(key) + "' is not a finite number");
+  return value;
+}
+
+// Image sizes: whole numbers within what any camera delivers.
+int ReadPixels(const cv::FileStorage& fs, const std::string& path, const char* key) {
+  constexpr double kMaxPixels = 100000;
+  const double value = ReadReal(fs, path, key);
+  if (!(value >= 1 && value <= kMaxPixels) || value != std::floor(value))
+    throw Error(path + ": key '" + std::string(key) + "' is " + std::to_string(value) +
+                ", expected a whole number of pixels, 1 to 100000");
+  return static_cast<int>(value);
+}
+
+// K = [fx 0 cx; 0 fy cy; 0 0 1]: skew and a scaled last row are not part of the model.
+void CheckCameraMatrix(const cv::Mat& k, const std::string& path) {
+  const bool shape_ok = k.at<double>(0, 1) == 0 && k.at<double>(1, 0) == 0 && k.at<double>(2, 0) == 0 &&
+                        k.at<double>(2, 1) == 0 && k.at<double>(2, 2) == 1;
+  if (!shape_ok)
+    throw Error(path + ": key 'camera_matrix' must be [fx 0 cx; 0 fy cy; 0 0 1] (no skew, last row 0 0 1)");
+  if (!(k.at<double>(0, 0) > 0 && k.at<double>(1, 1) > 0))
+    throw Error(path + ": key 'camera_matrix' must have positive focal lengths fx, fy");
+}
+
+cv::FileStorage OpenCameraFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(path + ": camera file not found");
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": not a regular file (expected camera.yml)");
+  if (std::filesystem::file_size(path, ec) == 0) throw Error(path + ": empty file (expected camera.yml keys)");
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+  } catch (const cv::Exception& e) {
+    throw Error(path + ": not a readable OpenCV YAML camera file: " + OpenCvReadError(e, path));
+  }
+  if (!fs.isOpened()) throw Error(path + ": cannot open camera file (expected OpenCV FileStorage YAML)");
+  if (!fs.root().isMap()) throw Error(path + ": expected a YAML mapping of camera keys at the top level");
+  return fs;
+}
+
+TsaiIntrinsics ReadTsai(const cv::FileStorage& fs, const std::string& path) {
+  TsaiIntrinsics t;
+  t.f_mm = ReadReal(fs, path, "tsai_f_mm");
+  t.kappa1 = ReadReal(fs, path, "tsai_kappa1");
+  t.cx = ReadReal(fs, path, "tsai_cx");
+  t.cy = ReadReal(fs, path, "tsai_cy");
+  t.sx = ReadReal(fs, path, "tsai_sx");
+  t.ncx = ReadReal(fs, path, "tsai_ncx");
+  t.nfx = ReadReal(fs, path, "tsai_nfx");
+  t.dx = ReadReal(fs, path, "tsai_dx");
+  t.dy = ReadReal(fs, path, "tsai_dy");
+  t.dpx = ReadReal(fs, path, "tsai_dpx");
+  t.dpy = ReadReal(fs, path, "tsai_dpy");
+  if (!(t.f_mm > 0 && t.dpx > 0 && t.dpy > 0 && t.sx > 0))
+    throw Error(path + ": Tsai parameters need positive tsai_f_mm, tsai_dpx, tsai_dpy and tsai_sx");
+  return t;
+}
+
+Camera ReadCamera(const cv::FileStorage& fs, const std::string& path) {
+  Camera c;
+  c.width = ReadPixels(fs, path, "image_width");
+  c.height = ReadPixels(fs, path, "image_height");
+  const cv::Mat k = ReadMat(fs, path, "camera_matrix", 3, 3);
+  CheckCameraMatrix(k, path);
+  c.fx = k.at<double>(0, 0);
+  c.fy = k.at<double>(1, 1);
+  c.cx = k.at<double>(0, 2);
+  c.cy = k.at<double>(1, 2);
+  const std::string distortion_expected = "expected an opencv-matrix of 4, 5, 8, 12 or 14 values";
+  const cv::FileNode dn = fs["distortion_coefficients"];
+  if (dn.empty()) throw Error(path + ": missing key 'distortion_coefficients' (" + distortion_expected + ")");
+  if (!dn.isMap()) throw Error(path + ": key 'distortion_coefficients' is not an opencv-matrix (" + distortion_expected + ")");
+  const MatShape dshape = ReadMatShape(dn, path, "distortion_coefficients", distortion_expected);
+  const int count = dshape.rows * dshape.cols;
+  if ((dshape.rows != 1 && dshape.cols != 1) || count < 4 || (count > 5 && count != 8 && count != 12 && count != 14))
+    throw Error(path + ": key 'distortion_coefficients' is " + Shape(dshape.rows, dshape.cols) + ", " +
+                distortion_expected);
+  const cv::Mat d = ReadMat(fs, path, "distortion_coefficients", 1, count);
+  for (int i = 0; i < 5 && i < count; ++i) c.distortion[i] = d.at<double>(0, i);
+  cv::cv2eigen(ReadMat(fs, path, "rotation", 3, 3), c.rotation);
+  cv::cv2eigen(ReadMat(fs, path, "translation", 3, 1), c.translation);
+  if (std::abs(c.rotation.determinant() - 1) > 1e-3 ||
+      (c.rotation * c.rotation.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3)
+    throw Error(path + ": key 'rotation' is not a rotation matrix (expected orthonormal, determinant 1)");
+  if (!fs["reprojection_rms_px"].empty()) c.reprojection_rms_px = ReadReal(fs, path, "reprojection_rms_px");
+  if (!fs["tsai_f_mm"].empty()) {
+    const double rms = c.reprojection_rms_px;
+    c = Camera::FromTsai(c.width, c.height, ReadTsai(fs, path), c.rotation, c.translation);
+    c.reprojection_rms_px = rms;
+  }
+  return c;
 }
 
 }  // namespace
 
 Camera LoadCamera(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw Error(path + ": camera file not found");
-  cv::FileStorage fs;
+  const cv::FileStorage fs = OpenCameraFile(path);
   try {
-    fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw Error(path + ": not a readable OpenCV YAML camera file (" + e.msg + ")");
+    return ReadCamera(fs, path);
+  } catch (const cv::Exception& e) {  // any other malformed node OpenCV trips over
+    throw Error(path + ": malformed camera file: " + OpenCvReadError(e, path));
   }
-  if (!fs.isOpened()) throw Error(path + ": cannot open camera file");
-  Camera c;
-  c.width = static_cast<int>(ReadReal(fs, path, "image_width"));
-  c.height = static_cast<int>(ReadReal(fs, path, "image_height"));
-  if (c.width <= 0 || c.height <= 0) throw Error(path + ": image_width and image_height must be positive");
-  const cv::Mat k = ReadMat(fs, path, "camera_matrix", 3, 3);
-  c.fx = k.at<double>(0, 0);
-  c.fy = k.at<double>(1, 1);
-  c.cx = k.at<double>(0, 2);
-  c.cy = k.at<double>(1, 2);
-  if (!(c.fx > 0 && c.fy > 0)) throw Error(path + ": camera_matrix must have positive focal lengths");
-  cv::Mat d;
-  fs["distortion_coefficients"] >> d;
-  if (d.empty()) throw Error(path + ": missing key 'distortion_coefficients'");
-  d.convertTo(d, CV_64F);
-  d = d.reshape(1, 1);
-  if (d.total() < 4 || (d.total() > 5 && d.total() != 8 && d.total() != 12 && d.total() != 14))
-    throw Error(path + ": distortion_coefficients must have 4, 5, 8, 12 or 14 values");
-  for (int i = 0; i < 5 && i < static_cast<int>(d.total()); ++i) c.distortion[i] = d.at<double>(0, i);
-  cv::cv2eigen(ReadMat(fs, path, "rotation", 3, 3), c.rotation);
-  cv::cv2eigen(ReadMat(fs, path, "translation", 3, 1), c.translation);
-  if (std::abs(c.rotation.determinant() - 1) > 1e-3 ||
-      (c.rotation * c.rotation.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3)
-    throw Error(path + ": 'rotation' is not a rotation matrix (orthonormal, determinant 1)");
-  if (!fs["reprojection_rms_px"].empty()) c.reprojection_rms_px = ReadReal(fs, path, "reprojection_rms_px");
-  if (!fs["tsai_f_mm"].empty()) {
-    TsaiIntrinsics t;
-    t.f_mm = ReadReal(fs, path, "tsai_f_mm");
-    t.kappa1 = ReadReal(fs, path, "tsai_kappa1");
-    t.cx = ReadReal(fs, path, "tsai_cx");
-    t.cy = ReadReal(fs, path, "tsai_cy");
-    t.sx = ReadReal(fs, path, "tsai_sx");
-    t.ncx = ReadReal(fs, path, "tsai_ncx");
-    t.nfx = ReadReal(fs, path, "tsai_nfx");
-    t.dx = ReadReal(fs, path, "tsai_dx");
-    t.dy = ReadReal(fs, path, "tsai_dy");
-    t.dpx = ReadReal(fs, path, "tsai_dpx");
-    t.dpy = ReadReal(fs, path, "tsai_dpy");
-    if (!(t.f_mm > 0 && t.dpx > 0 && t.dpy > 0 && t.sx > 0))
-      throw Error(path + ": Tsai parameters need positive tsai_f_mm, tsai_dpx, tsai_dpy and tsai_sx");
-    const double rms = c.reprojection_rms_px;
-    c = Camera::FromTsai(c.width, c.height, t, c.rotation, c.translation);
-    c.reprojection_rms_px = rms;
-  }
-  return c;
 }
 
 void SaveCamera(const Camera& c, const std::string& path) {

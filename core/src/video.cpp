@@ -29,9 +29,15 @@ bool VideoReader::Read(cv::Mat& frame) {
   if (frames_read_ == 0) {
     frame = first_;
     first_.release();
-  } else if (!capture_.read(frame) || frame.empty()) {
+  } else if (!capture_.grab()) {
     at_end_ = true;
     return false;
+  } else if (!capture_.retrieve(frame) || frame.empty()) {
+    // A packet that does not decode or convert: corrupt data, or (FFmpeg's scaler
+    // refuses it) a frame size that changes mid-stream.
+    throw Error(path_ + ": frame " + std::to_string(frames_read_) + ": cannot be decoded as a " +
+                std::to_string(width_) + "x" + std::to_string(height_) +
+                " frame like the first (corrupt data, or a frame size that changes mid-stream)");
   }
   if (frame.cols != width_ || frame.rows != height_)
     throw Error(path_ + ": frame " + std::to_string(frames_read_) + ": size " + std::to_string(frame.cols) + "x" +
