@@ -175,6 +175,9 @@ TEST_F(CameraFile, NotYamlIsNamed) {
   WriteText(path_, "%YAML:1.0\n---\n- 1\n- 2\n");
   ExpectRefused([&] { LoadCamera(path_); }, {path_});
   ExpectRefused([&] { LoadCamera(dir_.path().string()); }, {dir_.path().string(), "not a regular file"});
+  // Found by fuzz_camera: a key starting with ':' made OpenCV's parser throw std::length_error.
+  WriteText(path_, "%YAML:1.0\n---\nimage_width: 640\ntranslation: !!opencv-matrix\n   rows: 3\n   :td d\n");
+  ExpectRefused([&] { LoadCamera(path_); }, {path_ + ": not a readable OpenCV YAML camera file"});
 }
 
 // Through the command: a bad camera file is an error (exit 1), never an internal error (exit 2).

@@ -258,6 +258,8 @@ cv::FileStorage OpenCameraFile(const std::string& path) {
     fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
   } catch (const cv::Exception& e) {
     throw Error(path + ": not a readable OpenCV YAML camera file: " + OpenCvReadError(e, path));
+  } catch (const std::exception& e) {  // OpenCV's parser lets some of its own failures through (fuzzing)
+    throw Error(path + ": not a readable OpenCV YAML camera file (the parser failed: " + e.what() + ")");
   }
   if (!fs.isOpened()) throw Error(path + ": cannot open camera file (expected OpenCV FileStorage YAML)");
   if (!fs.root().isMap()) throw Error(path + ": expected a YAML mapping of camera keys at the top level");
@@ -323,8 +325,12 @@ Camera LoadCamera(const std::string& path) {
   const cv::FileStorage fs = OpenCameraFile(path);
   try {
     return ReadCamera(fs, path);
+  } catch (const Error&) {
+    throw;
   } catch (const cv::Exception& e) {  // any other malformed node OpenCV trips over
     throw Error(path + ": malformed camera file: " + OpenCvReadError(e, path));
+  } catch (const std::exception& e) {
+    throw Error(path + ": malformed camera file (" + std::string(e.what()) + ")");
   }
 }
 
