@@ -2,6 +2,7 @@
 add_executable(hdtrack
   main.cpp
   progress.cpp
+  interrupt.cpp
   cmd_eval.cpp
   cmd_track.cpp
   cmd_train.cpp

@@ -15,6 +15,7 @@
 #include <opencv2/video/background_segm.hpp>
 
 #include "background_options.h"
+#include "interrupt.h"
 #include "command.h"
 #include "hdtrack/core/camera.h"
 #include "hdtrack/core/error.h"
@@ -210,7 +211,8 @@ int RunSegment(SegmentArgs args) {
   cv::Mat frame, colour;
   double segment_seconds = 0;
   char cells[512];
-  while (video.Read(frame)) {
+  InterruptGuard guard;
+  while (!Interrupted() && video.Read(frame)) {
     const long index = video.FramesRead() - 1;
     const auto start = std::chrono::steady_clock::now();
     const seg::SegmentResult& result = segmenter.Segment(frame);
@@ -265,7 +267,9 @@ int RunSegment(SegmentArgs args) {
     progress.Update(index + 1);
   }
   progress.Finish();
-  if (video.EndedEarly())
+  const bool interrupted = Interrupted();
+  if (interrupted) LogWarning("segment: interrupted after frame " + std::to_string(video.FramesRead() - 1));
+  if (!interrupted && video.EndedEarly())
     LogWarning(args.video + ": video ends at frame " + std::to_string(video.FramesRead()) + " of " +
                std::to_string(video.FrameCountHint()) + " (truncated?)");
   table.Close();
@@ -282,7 +286,7 @@ int RunSegment(SegmentArgs args) {
     if (!fused_error.distances.empty())
       std::printf("  mean camera distance %.0f mm\n", distance_sum / fused_error.distances.size());
   }
-  return 0;
+  return interrupted ? kInterruptedExit : 0;
 }
 
 }  // namespace

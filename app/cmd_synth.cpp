@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "command.h"
+#include "interrupt.h"
 #include "hdtrack/core/camera.h"
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/log.h"
@@ -292,7 +293,8 @@ int RunSynth(const SynthArgs& args) {
   render::ShadedLayers layers;
   cv::Mat frame, clean_first, noise, empty_scene;
   Progress progress("synth", static_cast<long>(clip.poses.size()));
-  for (size_t k = 0; k < clip.poses.size(); ++k) {
+  InterruptGuard guard;
+  for (size_t k = 0; k < clip.poses.size() && !Interrupted(); ++k) {
     const long index = static_cast<long>(k);
     const Pose& pose = clip.poses[k];
     const cv::Mat& scene = background.Next();
@@ -332,9 +334,12 @@ int RunSynth(const SynthArgs& args) {
   if (landmarks) landmarks->Close();
   if (background_video) background_video->Close();
   if (!args.camera_out.empty()) SaveCamera(camera, args.camera_out);
-  if (!args.background_out.empty() && !background_video) WritePng(args.background_out, clean_first);
+  if (!args.background_out.empty() && !background_video && !clean_first.empty())
+    WritePng(args.background_out, clean_first);
+  const bool interrupted = Interrupted();
+  if (interrupted) LogWarning("synth: interrupted; every finished frame is kept");
   LogInfo("wrote " + video.FinalPath() + ", " + args.truth + (args.masks.empty() ? "" : ", masks in " + args.masks));
-  return 0;
+  return interrupted ? kInterruptedExit : 0;
 }
 
 }  // namespace

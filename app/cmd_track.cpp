@@ -33,34 +33,13 @@
 #include "hdtrack/render/silhouette.h"
 #include "hdtrack/segmentation/origin_cue.h"
 #include "hdtrack/segmentation/segmenter.h"
+#include "interrupt.h"
 #include "progress.h"
 
 namespace hdtrack::app {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// SIGINT / SIGTERM: finish the current frame, then close every output so each
-// finished frame is kept under the final names.
-std::atomic<bool> g_interrupted{false};
-extern "C" void OnInterrupt(int) { g_interrupted.store(true); }
-
-class InterruptGuard {
- public:
-  InterruptGuard() {
-    g_interrupted.store(false);
-    previous_int_ = std::signal(SIGINT, OnInterrupt);
-    previous_term_ = std::signal(SIGTERM, OnInterrupt);
-  }
-  ~InterruptGuard() {
-    std::signal(SIGINT, previous_int_);
-    std::signal(SIGTERM, previous_term_);
-  }
-
- private:
-  void (*previous_int_)(int);
-  void (*previous_term_)(int);
-};
 
 struct TrackArgs {
   std::string video, camera, model, out, overlay, bvh, landmarks, parallel;
@@ -451,7 +430,7 @@ int TrackSilhouettes(const TrackArgs& args) {
                                                  : video.FrameCountHint());
   const auto start = Clock::now();
   cv::Mat frame;
-  while (!g_interrupted.load() && (args.max_frames <= 0 || outputs.frames_in < args.max_frames)) {
+  while (!Interrupted() && (args.max_frames <= 0 || outputs.frames_in < args.max_frames)) {
     auto t = Clock::now();
     if (!video.Read(frame)) break;
     timing.decode += Seconds(t);
@@ -481,7 +460,7 @@ int TrackSilhouettes(const TrackArgs& args) {
     timing.output += Seconds(t);
     progress.Update(outputs.frames_in);
   }
-  const bool interrupted = g_interrupted.load();
+  const bool interrupted = Interrupted();
   if (!interrupted && video.EndedEarly())
     LogWarning(args.video + ": the stream ended at frame " + std::to_string(video.FramesRead()) +
                ", before the " + std::to_string(video.FrameCountHint()) + " frames its container announces (truncated?)");
@@ -491,7 +470,7 @@ int TrackSilhouettes(const TrackArgs& args) {
   WriteTrackInfo(args.out, stature_estimate, outputs.rows);
   timing.output += Seconds(t);
   Report(args, outputs, timing, Seconds(start), interrupted);
-  return interrupted ? 130 : 0;
+  return interrupted ? kInterruptedExit : 0;
 }
 
 ImageProjection LandmarkProjection(const TrackArgs& args, std::optional<Camera>& camera) {
@@ -545,7 +524,7 @@ int TrackLandmarkFile(const TrackArgs& args) {
   Progress progress("track", static_cast<long>(rows.size()));
   const auto start = Clock::now();
   for (const LandmarkRow& row : rows) {
-    if (g_interrupted.load() || (args.max_frames > 0 && outputs.frames_in >= args.max_frames)) break;
+    if (Interrupted() || (args.max_frames > 0 && outputs.frames_in >= args.max_frames)) break;
     const cv::Mat* background = &canvas;
     if (video && outputs.overlay) {
       // The video frame of this landmark row (rows may skip frames).
@@ -567,11 +546,11 @@ int TrackLandmarkFile(const TrackArgs& args) {
     timing.output += Seconds(t);
     progress.Update(outputs.frames_in);
   }
-  const bool interrupted = g_interrupted.load();
+  const bool interrupted = Interrupted();
   progress.Finish();
   Finish(args, outputs, fps);
   Report(args, outputs, timing, Seconds(start), interrupted);
-  return interrupted ? 130 : 0;
+  return interrupted ? kInterruptedExit : 0;
 }
 
 int RunTrack(const TrackArgs& args) {
