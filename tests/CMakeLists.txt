@@ -50,6 +50,7 @@ hdtrack_add_test_suite(test_app
   test_cmd_train.cpp
   test_cmd_synth.cpp
   test_gait_lab.cpp
+  test_interrupt.cpp
 )
 target_link_libraries(test_app PRIVATE hdtrack_core hdtrack_render nlohmann_json::nlohmann_json)
 
