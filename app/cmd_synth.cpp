@@ -47,7 +47,7 @@ struct SynthArgs {
   double px_per_mm = 0.1;
   double fps = 30, stature_mm = 0, noise = 0, texture = 0.15, mocap_scale = 0, shadow_darkness = 0.5;
   bool shadow = false;
-  std::string clothes = "parts";
+  std::string clothes = "everyday", floor;
   unsigned seed = 1;
   int frames = 0, skip_frames = 0, antialias = 2;
 };
@@ -105,19 +105,43 @@ std::optional<cv::Vec3b> ParseColour(const std::string& text) {
   return std::nullopt;
 }
 
+render::Clothes ParseClothes(const std::string& name) {
+  if (name == "everyday") return render::Clothes::Everyday;
+  if (name == "dark") return render::Clothes::Dark;
+  if (name == "parts") return render::Clothes::Parts;
+  if (name == "symmetric") return render::Clothes::Symmetric;
+  if (name == "plain") return render::Clothes::Plain;
+  throw Error("--clothes '" + name + "': expected everyday, dark, parts, symmetric or plain");
+}
+
+// The procedural floor (`--floor`): empty = the default blue-grey floor; dark and light
+// floors are grey with a fine grain (a rubber or concrete floor's speckle, about 4 grey levels
+// RMS at the pixel scale), the texture a shadow leaves visible and clothes cover.
+struct FloorTone {
+  cv::Vec3f colour;
+  float blotch_scale = 1, grain_sigma = 0;
+};
+
+FloorTone FloorFromName(const std::string& name) {
+  if (name.empty()) return {{120, 135, 150}, 1, 0};
+  if (name == "dark") return {{72, 70, 74}, 0.4f, 6};
+  if (name == "light") return {{185, 190, 195}, 0.8f, 6};
+  throw Error("--floor '" + name + "': expected dark or light");
+}
+
 // A seeded empty scene: a wall above the horizon and a floor below it, both with soft
 // blotches of colour (low-frequency noise) so that segmentation has texture to cope with.
-cv::Mat ProceduralBackground(cv::Size size, const Camera& camera, unsigned seed) {
+cv::Mat ProceduralBackground(cv::Size size, const Camera& camera, unsigned seed, const FloorTone& floor) {
   cv::RNG rng(0x9E3779B9u ^ seed);
   cv::Mat image(size, CV_32FC3);
   // Horizon: where the level plane through the camera centre meets the image.
   const Eigen::Vector3d ahead = camera.Centre() + 1e6 * Eigen::Vector3d(camera.rotation(2, 0), camera.rotation(2, 1), 0);
   const double horizon = std::clamp(camera.Project(ahead).y(), 0.0, static_cast<double>(size.height));
-  const cv::Vec3f wall(175, 185, 195), floor(120, 135, 150);
+  const cv::Vec3f wall(175, 185, 195);
   for (int r = 0; r < size.height; ++r) {
     const bool below = r >= horizon;
     const float t = below ? static_cast<float>((r - horizon) / std::max(1.0, size.height - horizon)) : 0;
-    const cv::Vec3f base = below ? floor * (0.85f + 0.3f * t) : wall * (0.9f + 0.1f * static_cast<float>(r / std::max(1.0, horizon)));
+    const cv::Vec3f base = below ? floor.colour * (0.85f + 0.3f * t) : wall * (0.9f + 0.1f * static_cast<float>(r / std::max(1.0, horizon)));
     for (int c = 0; c < size.width; ++c) image.at<cv::Vec3f>(r, c) = base;
   }
   // Blotches: mostly brightness, a little colour, a few tens of pixels across.
@@ -130,6 +154,18 @@ cv::Mat ProceduralBackground(cv::Size size, const Camera& camera, unsigned seed)
   blotches += tint;
   cv::resize(blotches, blotches, size, 0, 0, cv::INTER_CUBIC);
   cv::GaussianBlur(blotches, blotches, cv::Size(0, 0), std::max(1.5, size.width / 160.0));
+  const int floor_top = static_cast<int>(std::ceil(horizon));
+  if (floor_top < size.height && (floor.blotch_scale != 1 || floor.grain_sigma > 0)) {
+    const cv::Rect below(0, floor_top, size.width, size.height - floor_top);
+    blotches(below) *= floor.blotch_scale;
+    // Grain: white noise blurred over about a pixel, mostly brightness.
+    cv::Mat grain(below.size(), CV_32F);
+    rng.fill(grain, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(floor.grain_sigma * 1.6));
+    cv::GaussianBlur(grain, grain, cv::Size(0, 0), 0.7);
+    cv::Mat grain3;
+    cv::merge(std::vector<cv::Mat>(3, grain), grain3);
+    blotches(below) += grain3;
+  }
   image += blotches;
   cv::Mat out;
   image.convertTo(out, CV_8UC3);
@@ -140,10 +176,11 @@ cv::Mat ProceduralBackground(cv::Size size, const Camera& camera, unsigned seed)
 // video's frames, resized to the output size, looping when the video is shorter.
 class Background {
  public:
-  Background(const std::string& spec, cv::Size size, const Camera& camera, unsigned seed) : size_(size) {
+  Background(const std::string& spec, cv::Size size, const Camera& camera, unsigned seed, const std::string& floor)
+      : size_(size) {
     if (spec.empty()) {
-      still_ = ProceduralBackground(size, camera, seed);
-      description_ = "procedural (seed " + std::to_string(seed) + ")";
+      still_ = ProceduralBackground(size, camera, seed, FloorFromName(floor));
+      description_ = "procedural (seed " + std::to_string(seed) + (floor.empty() ? "" : ", " + floor + " floor") + ")";
     } else if (fs::exists(spec) && IsVideoPath(spec)) {
       video_path_ = spec;
       reader_ = std::make_unique<VideoReader>(spec);
@@ -268,13 +305,13 @@ int RunSynth(const SynthArgs& args) {
   shading.texture = args.texture;
   shading.texture_seed = args.seed;
   shading.supersampling = args.antialias;
-  shading.colours = render::ClothesColours(args.clothes == "symmetric" ? render::Clothes::Symmetric
-                                           : args.clothes == "plain"   ? render::Clothes::Plain
-                                                                       : render::Clothes::Parts);
+  shading.colours = render::ClothesColours(ParseClothes(args.clothes), args.seed);
   render::BodyShape shape;
   shape.stature_mm = stature;
   render::ShadedRenderer renderer(camera, shape, shading);
-  Background background(args.background, size, camera, args.seed);
+  if (!args.floor.empty() && !args.background.empty())
+    throw Error("--floor sets the procedural background's floor: it cannot be used with --background");
+  Background background(args.background, size, camera, args.seed, args.floor);
 
   if (!args.masks.empty()) fs::create_directories(args.masks);
   if (!args.png_frames.empty()) fs::create_directories(args.png_frames);
@@ -376,10 +413,14 @@ Command RegisterSynth(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   cli->add_option("--clothes", args->clothes,
-                  "Figure colours: parts (each part its own colour), symmetric (left and right limbs alike) or "
-                  "plain (one colour)")
+                  "What the figure wears: everyday (shirt, trousers, shoes and skin, left and right alike; the "
+                  "outfit drawn by --seed), dark (black top and trousers), parts (each part its own colour, "
+                  "left blue, right red), symmetric (part colours, left and right limbs alike) or plain (one colour)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"parts", "symmetric", "plain"}));
+      ->check(CLI::IsMember({"everyday", "dark", "parts", "symmetric", "plain"}));
+  cli->add_option("--floor", args->floor,
+                  "Procedural floor: dark or light grey with a fine grain (default: today's blue-grey floor)")
+      ->check(CLI::IsMember({"dark", "light"}));
   cli->add_flag("--shadow", args->shadow, "Cast a shadow on the ground z = 0");
   cli->add_option("--shadow-darkness", args->shadow_darkness, "Share of light the shadow removes")
       ->capture_default_str()

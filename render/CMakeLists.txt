@@ -9,6 +9,7 @@ add_library(hdtrack_render
   src/silhouette.cpp
   src/scoring_workers.cpp
   src/shaded.cpp
+  src/palette.cpp
   src/overlay.cpp
   src/view_camera.cpp
 )

@@ -286,12 +286,75 @@ TEST(SynthCommand, PlacedViewKeepsTheFigureInFrameAtAboutSixtyPercent) {
   }
 }
 
+// The colour of a limb in a rendered frame: the median chromaticity (B, G, R over their sum,
+// so Lambert shading cancels) and brightness in a 3x3 patch at the middle of a bone.
+struct LimbColour {
+  cv::Vec3d chromaticity;
+  double brightness = 0;
+};
+
+LimbColour ColourAtBoneMiddle(const cv::Mat& frame, const LandmarkRow& lm, Joint from, Joint to) {
+  const Eigen::Vector2d middle = 0.5 * (lm.uv.col(J(from)) + lm.uv.col(J(to)));
+  const cv::Point centre(static_cast<int>(std::lround(middle.x())), static_cast<int>(std::lround(middle.y())));
+  LimbColour colour;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const cv::Vec3b bgr = frame.at<cv::Vec3b>(centre + cv::Point(dx, dy));
+      const double sum = std::max(1.0, double(bgr[0]) + bgr[1] + bgr[2]);
+      for (int c = 0; c < 3; ++c) colour.chromaticity[c] += bgr[c] / sum / 9;
+      colour.brightness += sum / 3 / 9;
+    }
+  return colour;
+}
+
+// Renders 4 frames from the front (both legs and arms in view) over black; the colour of
+// each limb in frame 2: left thigh, shank, upper arm, then the same on the right.
+std::vector<LimbColour> RenderedLimbColours(const std::string& bvh, const test::TempDir& dir, const std::string& run,
+                                            const std::string& extra) {
+  const std::string frames = dir / ("frames-" + run), lm = dir / ("lm-" + run + ".csv");
+  EXPECT_EQ(test::RunHdtrack(SynthCommand(bvh, dir, "--view front --size 320x240 --background 0,0,0 --texture 0 "
+                                                    "--frames 4 --png-frames " + frames + " --landmarks2d " + lm + " " +
+                                                    extra),
+                             dir / ("log-" + run + ".txt")),
+            0);
+  const cv::Mat frame = ReadPng(fs::path(frames) / "000002.png");
+  const LandmarkRow row = ReadLandmarksCsv(lm).at(2);
+  return {ColourAtBoneMiddle(frame, row, Joint::LHip, Joint::LKnee),
+          ColourAtBoneMiddle(frame, row, Joint::LKnee, Joint::LAnkle),
+          ColourAtBoneMiddle(frame, row, Joint::LShoulder, Joint::LElbow),
+          ColourAtBoneMiddle(frame, row, Joint::RHip, Joint::RKnee),
+          ColourAtBoneMiddle(frame, row, Joint::RKnee, Joint::RAnkle),
+          ColourAtBoneMiddle(frame, row, Joint::RShoulder, Joint::RElbow)};
+}
+
+double ChromaticityDistance(const LimbColour& a, const LimbColour& b) { return cv::norm(a.chromaticity - b.chromaticity); }
+
+// synth's default clothes are everyday ones: left and right alike, the outfit drawn by the
+// seed. Part colours (the diagnostic option) differ left and right by ~0.3 in chromaticity.
+TEST(SynthCommand, DefaultClothesAreAlikeLeftAndRightAndTheSeedDrawsTheOutfit) {
+  test::TempDir dir;
+  const std::string bvh = WriteWalkingBvh(dir, 4);
+  const std::vector<LimbColour> seed1 = RenderedLimbColours(bvh, dir, "s1", "--seed 1");
+  const std::vector<LimbColour> seed2 = RenderedLimbColours(bvh, dir, "s2", "--seed 2");
+  const std::vector<LimbColour> parts = RenderedLimbColours(bvh, dir, "parts", "--seed 1 --clothes parts");
+  for (int limb = 0; limb < 3; ++limb) {
+    for (const auto* colours : {&seed1, &seed2}) {
+      EXPECT_GT((*colours)[limb].brightness, 10) << "limb " << limb << " not drawn at its bone";
+      EXPECT_LT(ChromaticityDistance((*colours)[limb], (*colours)[limb + 3]), 0.02) << "limb " << limb;
+    }
+    EXPECT_GT(ChromaticityDistance(parts[limb], parts[limb + 3]), 0.1) << "limb " << limb;
+  }
+  // Another seed, another outfit: the trousers (thigh) or the shirt (upper arm) differ.
+  EXPECT_GT(std::max(ChromaticityDistance(seed1[0], seed2[0]), ChromaticityDistance(seed1[2], seed2[2])), 0.05);
+}
+
 TEST(SynthCommand, BadArgumentsAreErrors) {
   test::TempDir dir;
   const std::string bvh = WriteWalkingBvh(dir, 5);
   EXPECT_NE(test::RunHdtrack(SynthCommand(bvh, dir, "--view diagonal"), dir / "a.txt"), 0);
   EXPECT_NE(test::RunHdtrack(SynthCommand(bvh, dir, "--size 640by480"), dir / "b.txt"), 0);
   EXPECT_NE(test::RunHdtrack(SynthCommand(bvh, dir, "--background not-a-colour"), dir / "c.txt"), 0);
+  EXPECT_NE(test::RunHdtrack(SynthCommand(bvh, dir, "--clothes pyjamas"), dir / "e.txt"), 0);
   std::ofstream(dir / "broken.bvh") << "HIERARCHY\nROOT Hips\n{\n";
   EXPECT_NE(test::RunHdtrack(SynthCommand(dir / "broken.bvh", dir, ""), dir / "d.txt"), 0);
   std::ifstream log(dir / "c.txt");

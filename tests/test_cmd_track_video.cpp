@@ -46,7 +46,7 @@ class TrackVideo : public ::testing::Test {
     ASSERT_EQ(test::RunHdtrack(train, *dir_ / "train.log"), 0) << ReadAll(*dir_ / "train.log");
     // 45 degrees between side and front, 2 s of the walk: the figure about 290 px tall.
     ASSERT_EQ(test::RunHdtrack("-q synth --mocap " + (data / kHeldOut).string() +
-                                   " --view oblique:45 --size 640x480 --skip-frames 30 --frames 60 --noise 2 --out " +
+                                   " --view oblique:45 --size 640x480 --skip-frames 30 --frames 60 --noise 2 --clothes parts --out " +
                                    (*dir_ / "video.mp4") + " --truth " + (*dir_ / "truth.csv") + " --camera-out " +
                                    (*dir_ / "camera.yml") + " --background-out " + (*dir_ / "background.png"),
                                *dir_ / "synth.log"),
@@ -219,7 +219,7 @@ TEST_F(TrackVideo, WithoutAFrameShowingTheWholePersonTheStatureFallsBack) {
 
 // From the side a walker and its mirror image (the other leg nearer) cast the same
 // binary silhouette; which leg covers the other does differ, and the colour-layout
-// term sees it when the legs differ in colour (synth's default clothes).
+// term sees it when the legs differ in colour (`synth --clothes parts`).
 // active_001 from frame 120 measured 96.6 mm with binary silhouettes (the wrong leg in
 // front much of the time) and 33.2 mm with the colour term (this suite's ten-walk model;
 // with the 30 walks of docs/BENCHMARKS.md 89.1 and 40.0); with the training poses scaled
@@ -229,7 +229,7 @@ TEST_F(TrackVideo, FromTheSideTheColourLayoutTellsWhichLegIsNearer) {
   if (!fs::exists(walk)) GTEST_SKIP() << walk << " not found";
   const std::string side = *dir_ / "side";
   ASSERT_EQ(test::RunHdtrack("-q synth --mocap " + walk.string() +
-                                 " --view side --size 640x480 --skip-frames 120 --frames 60 --noise 2 --out " + side +
+                                 " --view side --size 640x480 --skip-frames 120 --frames 60 --noise 2 --clothes parts --out " + side +
                                  ".mp4 --truth " + side + "-truth.csv --camera-out " + side + ".yml --background-out " +
                                  side + ".png",
                              side + "-synth.log"),

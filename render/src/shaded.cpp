@@ -216,8 +216,7 @@ struct ShadedRenderer::Impl {
     if (program != shaded_program) return;
     std::array<float, 3 * (kNumCones + 1)> colours{};
     for (int piece = 0; piece <= kNumCones; ++piece) {
-      const Part part = piece == kHeadPiece ? Part::TorsoHead : BodyPiecePart(static_cast<BodyPiece>(piece));
-      const cv::Vec3b bgr = options.colours[static_cast<int>(part)];
+      const cv::Vec3b bgr = options.colours[piece];
       colours[3 * piece + 0] = bgr[2] / 255.0f;
       colours[3 * piece + 1] = bgr[1] / 255.0f;
       colours[3 * piece + 2] = bgr[0] / 255.0f;

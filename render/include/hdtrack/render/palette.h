@@ -1,10 +1,11 @@
 #pragma once
-// One colour per body part (BGR, 8-bit), shared by shaded frames and overlays so a
-// part looks the same everywhere: left limbs cool, right limbs warm.
+// Colours of the figure (BGR, 8-bit). Overlays colour each body part (left limbs cool,
+// right limbs warm); synthetic video colours each drawn piece by what it wears.
 #include <array>
 #include <opencv2/core.hpp>
 
 #include "hdtrack/core/skeleton.h"
+#include "hdtrack/render/mesh.h"
 
 namespace hdtrack::render {
 
@@ -21,21 +22,32 @@ inline PartColours DefaultPartColours() {
   return c;
 }
 
-// What the figure wears in synthetic video (`synth --clothes`):
-//   Parts:     DefaultPartColours, every part its own colour;
-//   Symmetric: left and right limbs alike (trousers, sleeves), as most clothes are;
-//   Plain:     one colour all over (only shading and texture inside the figure).
-enum class Clothes { Parts, Symmetric, Plain };
+// One colour per drawn piece: the BodyPiece cones, then the head sphere (kHeadPiece).
+using PieceColours = std::array<cv::Vec3b, kNumCones + 1>;
 
-inline PartColours ClothesColours(Clothes clothes) {
-  PartColours c = DefaultPartColours();
-  if (clothes == Clothes::Symmetric) {
-    c[static_cast<int>(Part::RightLeg)] = c[static_cast<int>(Part::LeftLeg)];
-    c[static_cast<int>(Part::RightArm)] = c[static_cast<int>(Part::LeftArm)];
-  } else if (clothes == Clothes::Plain) {
-    for (cv::Vec3b& colour : c) colour = c[static_cast<int>(Part::TorsoHead)];
-  }
-  return c;
-}
+// Every piece in its part's colour (the head in TorsoHead's).
+PieceColours PieceColoursOfParts(const PartColours& parts);
+
+// What a person wears, left and right alike.
+struct Outfit {
+  cv::Vec3b shirt, trousers, shoes, skin;
+};
+// Shirt: chest, abdomen, shoulders, upper arms; trousers: hips, thighs, shanks;
+// shoes: feet; skin: forearms, hands, neck, head.
+PieceColours PieceColoursOfOutfit(const Outfit& outfit);
+
+// The few everyday outfits `synth --clothes everyday` draws from; Everyday(seed) picks one.
+int NumEverydayOutfits();
+Outfit EverydayOutfit(unsigned seed);
+
+// What the figure wears in synthetic video (`synth --clothes`):
+//   Everyday:  an everyday outfit drawn by the seed (shirt, trousers, shoes, skin; left and right alike);
+//   Parts:     DefaultPartColours, every part its own colour (for diagnosis);
+//   Symmetric: the part colours with left and right limbs alike;
+//   Plain:     one colour all over (only shading and texture inside the figure);
+//   Dark:      black top and trousers, dark shoes (a dark figure for dark floors).
+enum class Clothes { Everyday, Parts, Symmetric, Plain, Dark };
+
+PieceColours ClothesColours(Clothes clothes, unsigned seed);
 
 }  // namespace hdtrack::render

@@ -2,7 +2,7 @@
 // Shaded frames of the cone-and-sphere figure for synthetic video (`hdtrack synth`),
 // rendered off-screen by OSMesa from triangle meshes (mesh.h) with a depth buffer.
 //
-//  - Colour: one colour per part (palette.h), Lambert lighting from one directional
+//  - Colour: one colour per piece (palette.h), Lambert lighting from one directional
 //    light plus ambient, optional surface texture (3D value noise fixed to each piece,
 //    so it moves with the body).
 //  - Anti-aliasing: supersampling, `supersampling` x `supersampling` samples per pixel
@@ -28,7 +28,7 @@
 namespace hdtrack::render {
 
 struct ShadingOptions {
-  PartColours colours = DefaultPartColours();
+  PieceColours colours = PieceColoursOfParts(DefaultPartColours());
   // World direction towards the light; zero = the default rule: from above (0.8),
   // from behind the camera (0.5) and from its right (0.35), normalised.
   Eigen::Vector3d light_direction = Eigen::Vector3d::Zero();
