@@ -35,7 +35,7 @@ namespace fs = std::filesystem;
 struct SegmentArgs {
   std::string video, out, truth_masks, camera, truth;
   BackgroundArgs background;
-  bool classes = false, parallel = false;
+  bool classes = false, parallel = false, no_shadow_texture = false;
   double update_rate = 0, stature_mm = 0;
 };
 
@@ -182,6 +182,7 @@ int RunSegment(SegmentArgs args) {
   options.classes = args.classes;
   options.parallel = args.parallel;
   options.update_rate = args.update_rate;
+  options.model.texture.enabled = !args.no_shadow_texture;
   LogInfo("segment: training the background model on " + source.Describe(args.video));
   seg::Segmenter segmenter = seg::MakeSegmenter(source, args.video, options);
   const seg::Thresholds& t = segmenter.Model().GetThresholds();
@@ -301,6 +302,8 @@ Command RegisterSegment(CLI::App& app) {
                 "(black background, white foreground, blue shadow, yellow highlight)");
   cli->add_option("--update-rate", args->update_rate, "Slow update of background pixels' mean per frame (default 0)");
   cli->add_flag("--parallel", args->parallel, "Classify over all cores");
+  cli->add_flag("--no-shadow-texture", args->no_shadow_texture,
+                "Colour test alone: a shadow candidate stays shadow without checking the floor's texture under it");
   cli->add_option("--truth-masks", args->truth_masks,
                   "Folder of truth masks (000000.png, ...): print F-measures of this and of OpenCV's MOG2");
   cli->add_option("--camera", args->camera, "camera.yml: add the origin cues (world mm) to foreground.csv");

@@ -1,6 +1,7 @@
 # segmentation: Horprasert background model, foreground cleanup, person blob, origin cue.
 add_library(hdtrack_segmentation
   src/background_model.cpp
+  src/shadow_texture.cpp
   src/classify_dispatch.cpp
   src/blob.cpp
   src/components.cpp

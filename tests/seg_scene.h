@@ -3,6 +3,7 @@
 // background (or a real photograph), a person-like figure, a cast shadow beside its feet,
 // and Gaussian sensor noise, with the ground-truth mask (shadow counted as background).
 #include <filesystem>
+#include <optional>
 #include <random>
 
 #include <opencv2/core.hpp>
@@ -53,33 +54,55 @@ inline void AddNoise(cv::Mat& frame, double sigma, std::mt19937& rng) {
   f.convertTo(frame, CV_8UC3);  // rounds and saturates
 }
 
+// A dark grey floor with a fine grain (a rubber floor's speckle, ~4 grey levels RMS) and a
+// slow brightness gradient: dark clothes over it match its chromaticity, not its texture.
+inline cv::Mat DarkTexturedFloor(cv::Size size, unsigned seed = 1) {
+  cv::Mat grain(size, CV_32F);
+  cv::RNG rng(seed);
+  rng.fill(grain, cv::RNG::NORMAL, 0, 10);
+  cv::GaussianBlur(grain, grain, cv::Size(0, 0), 0.7);
+  cv::Mat image(size, CV_8UC3);
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x) {
+      const float level = 62 + 20.0f * y / size.height + grain.at<float>(y, x);
+      image.at<cv::Vec3b>(y, x) = {cv::saturate_cast<uchar>(level + 2), cv::saturate_cast<uchar>(level),
+                                   cv::saturate_cast<uchar>(level + 4)};
+    }
+  return image;
+}
+
 // An upright figure `height` pixels tall standing with its feet at `feet` (bottom centre):
-// head, torso, two arms, two legs (one stepping), in a clothing colour.
-inline void DrawFigure(cv::Mat& image, cv::Point feet, int height, const cv::Scalar& colour) {
+// head, torso, two arms, two legs (one stepping), in a clothing colour; the trousers in
+// their own colour when given (else a darker shade of the top).
+inline void DrawFigure(cv::Mat& image, cv::Point feet, int height, const cv::Scalar& colour,
+                       const std::optional<cv::Scalar>& trousers_colour = std::nullopt) {
   const double h = height;
   auto P = [&](double dx, double up) { return cv::Point(feet.x + int(dx * h), feet.y - int(up * h)); };
   cv::circle(image, P(0, 0.93), int(0.065 * h), colour * 0.8 + cv::Scalar(40, 60, 80) * 0.5, cv::FILLED);
   cv::ellipse(image, P(0, 0.68), cv::Size(int(0.09 * h), int(0.19 * h)), 0, 0, 360, colour, cv::FILLED);
   cv::line(image, P(-0.07, 0.82), P(-0.14, 0.52), colour, std::max(2, int(0.045 * h)));
   cv::line(image, P(0.07, 0.82), P(0.13, 0.53), colour, std::max(2, int(0.045 * h)));
-  const cv::Scalar trousers = colour * 0.6 + cv::Scalar(60, 40, 20);
+  const cv::Scalar trousers = trousers_colour ? *trousers_colour : colour * 0.6 + cv::Scalar(60, 40, 20);
   cv::line(image, P(-0.04, 0.5), P(-0.11, 0.03), trousers, std::max(2, int(0.06 * h)));
   cv::line(image, P(0.04, 0.5), P(0.09, 0.03), trousers, std::max(2, int(0.06 * h)));
 }
 
 struct Scene {
   cv::Mat frame;  // BGR
-  cv::Mat truth;  // CV_8U 0/255: the figure only
+  cv::Mat truth;   // CV_8U 0/255: the figure only
+  cv::Mat shadow;  // CV_8U 0/255: the cast shadow where the figure does not cover it
 };
 
 // A frame of the scene: background, optional figure, optional cast shadow (a dark
 // parallelogram on the ground beside the feet, brightness x shadow_factor), and noise.
 inline Scene MakeScene(const cv::Mat& background, std::mt19937& rng, double noise_sigma, bool figure, bool shadow,
                        cv::Point feet, int height, double shadow_factor = 0.55,
-                       const cv::Scalar& colour = cv::Scalar(60, 70, 170)) {
+                       const cv::Scalar& colour = cv::Scalar(60, 70, 170),
+                       const std::optional<cv::Scalar>& trousers = std::nullopt) {
   Scene scene;
   scene.frame = background.clone();
   scene.truth = cv::Mat::zeros(background.size(), CV_8U);
+  scene.shadow = cv::Mat::zeros(background.size(), CV_8U);
   if (shadow) {
     const int w = height / 2, d = height / 8;
     const std::vector<cv::Point> quad = {feet + cv::Point(-w / 4, 0), feet + cv::Point(w, -d),
@@ -89,13 +112,15 @@ inline Scene MakeScene(const cv::Mat& background, std::mt19937& rng, double nois
     cv::Mat darker;
     scene.frame.convertTo(darker, -1, shadow_factor);
     darker.copyTo(scene.frame, region);
+    scene.shadow = region;
   }
   if (figure) {
-    DrawFigure(scene.frame, feet, height, colour);
+    DrawFigure(scene.frame, feet, height, colour, trousers);
     cv::Mat figure_only = cv::Mat::zeros(background.size(), CV_8UC3);
     DrawFigure(figure_only, feet, height, cv::Scalar(255, 255, 255));
     cv::cvtColor(figure_only, scene.truth, cv::COLOR_BGR2GRAY);
     cv::threshold(scene.truth, scene.truth, 0, 255, cv::THRESH_BINARY);
+    scene.shadow &= ~scene.truth;
   }
   AddNoise(scene.frame, noise_sigma, rng);
   return scene;

@@ -93,15 +93,50 @@ TEST_F(SegModel, ChromaticChangeIsForeground) {
 TEST_F(SegModel, VectorisedClassesMatchThePerPixelDefinition) {
   test::Scene scene = test::MakeScene(background_, rng_, 2.0, true, true, {160, 220}, 180);
   cv::Mat mask, classes, parallel_mask;
+  // Row bands give the same mask, the texture test's windows crossing the bands included.
   model_.Classify(scene.frame, mask, &classes);
   model_.Classify(scene.frame, parallel_mask, nullptr, true);
   EXPECT_EQ(cv::countNonZero(mask != parallel_mask), 0);
+  EXPECT_EQ(cv::countNonZero(mask != (classes == static_cast<int>(PixelClass::Foreground))), 0);
+  // Evaluate is the colour test alone.
+  model_.SetTextureTest(seg::TextureTest{.enabled = false});
+  model_.Classify(scene.frame, mask, &classes);
   int disagree = 0;
   for (int y = 0; y < kSize.height; ++y)
     for (int x = 0; x < kSize.width; ++x)
       disagree += model_.Evaluate(scene.frame.at<cv::Vec3b>(y, x), x, y).pixel_class !=
                   static_cast<PixelClass>(classes.at<uchar>(y, x));
   EXPECT_LT(disagree, 10) << "float kernel vs double definition (only threshold ties may differ)";
+}
+
+// Dark clothes on a dark floor have the floor's chromaticity and are darker: the colour test
+// calls them shadow. The texture test keeps them (the floor's grain is not under them) and
+// still removes the cast shadow on the same floor (the grain is under it, dimmed).
+TEST(SegTexture, KeepsADarkFigureOnADarkFloorAndRemovesItsShadow) {
+  std::mt19937 rng(21);
+  const cv::Mat floor = test::DarkTexturedFloor(kSize);
+  seg::BackgroundModel model = seg::TrainBackground(test::NoisyFrames(floor, 20, 2.0, rng));
+  const cv::Scalar top(30, 28, 28), trousers(26, 25, 27);
+  const test::Scene scene = test::MakeScene(floor, rng, 2.0, true, true, {140, 225}, 190, 0.5, top, trousers);
+  ASSERT_GT(cv::countNonZero(scene.shadow), 1500);
+  cv::Mat inside;  // the trousers (below the hips) without their outline (edge pixels mix figure and floor)
+  cv::erode(scene.truth, inside, cv::Mat());
+  inside(cv::Rect(0, 0, kSize.width, 225 - 95)).setTo(0);
+  cv::Mat mask, classes;
+  model.SetTextureTest(seg::TextureTest{.enabled = false});
+  model.Classify(scene.frame, mask, &classes);
+  const double recall_colour_only = ClassShare(classes, inside, PixelClass::Foreground);
+  EXPECT_LT(recall_colour_only, 0.5) << "the colour test alone should call the dark figure shadow";
+  model.SetTextureTest(seg::TextureTest{});
+  model.Classify(scene.frame, mask, &classes);
+  EXPECT_GT(ClassShare(classes, inside, PixelClass::Foreground), 0.95);  // measured 0.963
+  EXPECT_GT(ClassShare(classes, scene.shadow, PixelClass::Shadow), 0.9);
+  EXPECT_LT(ClassShare(classes, scene.shadow, PixelClass::Foreground), 0.05);
+  // The whole pipeline: F of the cleaned mask against the truth.
+  seg::Segmenter segmenter(model);
+  seg::MaskScore score;
+  score.Add(segmenter.Segment(scene.frame).foreground, scene.truth);
+  EXPECT_GT(score.F(), 0.95) << "precision " << score.Precision() << " recall " << score.Recall();
 }
 
 TEST_F(SegModel, SlowUpdateFollowsTheBackgroundButNotThePerson) {

@@ -1,6 +1,7 @@
 #include "hdtrack/segmentation/background_model.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -8,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "classify_kernel.h"
+#include "shadow_texture.h"
 #include "hdtrack/core/error.h"
 
 namespace hdtrack::seg {
@@ -52,11 +54,18 @@ void CheckOptions(const ModelOptions& options) {
   if (!(options.min_sigma > 0)) throw Error("min_sigma must be positive");
   if (!(options.min_shadow_brightness >= 0 && options.min_shadow_brightness < 1))
     throw Error("min_shadow_brightness " + std::to_string(options.min_shadow_brightness) + ": expected [0, 1)");
+  const TextureTest& texture = options.texture;
+  if (texture.radius < 1 || texture.radius > 15)
+    throw Error("texture test radius " + std::to_string(texture.radius) + ": expected 1..15");
+  if (!(texture.max_beta_sigma > 0) || !(texture.min_texture_kept > 0 && texture.min_texture_kept < 1) ||
+      texture.min_pixels < 2)
+    throw Error("texture test: max_beta_sigma must be > 0, min_texture_kept in (0, 1), min_pixels >= 2");
 }
 
 void ApplyDarkRule(const ModelOptions& options, Thresholds& t) {
   t.tau_alpha_dark = options.tau_alpha_dark ? *options.tau_alpha_dark : -std::numeric_limits<double>::infinity();
   t.min_shadow_brightness = options.min_shadow_brightness;
+  t.texture = options.texture;
 }
 
 struct RawDistortion {
@@ -308,6 +317,8 @@ void BackgroundModel::PrecomputePlanes() {
   inv_a_.create(Size(), CV_32F);
   const int n = Width() * Height();
   for (int i = 0; i < n; ++i) PrecomputePixel(i);
+  cv::transform(mean_, background_sum_, cv::Matx13f(1, 1, 1));
+  cv::transform(spread_.mul(spread_), noise_variance_, cv::Matx13f(1, 1, 1));
 }
 
 void BackgroundModel::PrecomputePixel(int i) {
@@ -336,22 +347,45 @@ void BackgroundModel::Classify(const cv::Mat& frame_bgr, cv::Mat& mask, cv::Mat*
   const Thresholds& t = thresholds_;
   const detail::KernelThresholds kt{static_cast<float>(t.tau_cd * t.tau_cd), static_cast<float>(t.tau_alpha_low),
                                     static_cast<float>(t.tau_alpha_high), static_cast<float>(t.tau_alpha_dark),
-                                    static_cast<float>(t.min_shadow_brightness)};
+                                    static_cast<float>(t.min_shadow_brightness),
+                                    t.texture.enabled ? detail::kShadowCandidate : std::uint8_t{0}};
+  const detail::TexturePlanes texture_planes{background_sum_.ptr<float>(), noise_variance_.ptr<float>(), Width(),
+                                             Height()};
+  const detail::TextureParams texture{t.texture.radius, static_cast<float>(t.texture.max_beta_sigma),
+                                      static_cast<float>(t.texture.min_texture_kept), t.texture.min_pixels};
   const std::uint8_t* pixels = frame.ptr<std::uint8_t>();
   std::uint8_t* mask_out = mask.ptr<std::uint8_t>();
   std::uint8_t* classes_out = classes ? classes->ptr<std::uint8_t>() : nullptr;
   const std::ptrdiff_t width = Width();
+  // Three passes, each over row bands: classify; test the shadow candidates (their windows
+  // reach into the neighbouring bands, so every band must be classified first); finish.
+  auto classify = [&](int row_begin, int row_end) {
+    detail::ClassifyRange(pixels, planes, kt, row_begin * width, row_end * width, mask_out, classes_out);
+  };
+  std::atomic<int> first_row{Height()}, last_row{-1};  // rows with candidates
+  auto test_texture = [&](int row_begin, int row_end) {
+    if (!detail::TestShadowCandidates(pixels, texture_planes, texture, row_begin, row_end, mask_out, classes_out))
+      return;
+    for (int v = first_row.load(); row_begin < v && !first_row.compare_exchange_weak(v, row_begin);) {}
+    for (int v = last_row.load(); row_end - 1 > v && !last_row.compare_exchange_weak(v, row_end - 1);) {}
+  };
+  auto finish = [&] {
+    if (last_row.load() >= first_row.load())
+      detail::FinishShadowCandidates(mask_out, Width(), first_row.load(), last_row.load() + 1);
+  };
   if (!parallel) {
-    detail::ClassifyRange(pixels, planes, kt, 0, width * Height(), mask_out, classes_out);
+    classify(0, Height());
+    if (!t.texture.enabled) return;
+    test_texture(0, Height());
+    finish();
     return;
   }
   // Row bands; a few per thread so an interrupted thread does not hold up the frame.
-  cv::parallel_for_(
-      cv::Range(0, Height()),
-      [&](const cv::Range& rows) {
-        detail::ClassifyRange(pixels, planes, kt, rows.start * width, rows.end * width, mask_out, classes_out);
-      },
-      std::max(1, cv::getNumThreads()) * 4);
+  const double bands = std::max(1, cv::getNumThreads()) * 4;
+  cv::parallel_for_(cv::Range(0, Height()), [&](const cv::Range& rows) { classify(rows.start, rows.end); }, bands);
+  if (!t.texture.enabled) return;
+  cv::parallel_for_(cv::Range(0, Height()), [&](const cv::Range& rows) { test_texture(rows.start, rows.end); }, bands);
+  finish();
 }
 
 PixelDistortion BackgroundModel::Evaluate(const cv::Vec3b& bgr, int x, int y) const {
@@ -416,6 +450,7 @@ void BackgroundModel::Update(const cv::Mat& frame_bgr, const cv::Mat& classes, d
   float* m[3] = {m_[0].ptr<float>(), m_[1].ptr<float>(), m_[2].ptr<float>()};
   const float* w[3] = {w_[0].ptr<float>(), w_[1].ptr<float>(), w_[2].ptr<float>()};
   float* dn = dn_.ptr<float>();
+  float* background_sum = background_sum_.ptr<float>();
   for (int i = 0; i < n; ++i) {
     if (k[i] != static_cast<std::uint8_t>(PixelClass::Background)) continue;
     // Only E changes: with w'_c = 1 / (s_c b)^2 kept, Dn = sum_c E_c^2 w'_c and
@@ -428,6 +463,7 @@ void BackgroundModel::Update(const cv::Mat& frame_bgr, const cv::Mat& classes, d
     }
     dn[i] = d;
     for (int c = 0; c < 3; ++c) m[c][i] = floored[c] * w[c][i] / d;
+    background_sum[i] = e[i][0] + e[i][1] + e[i][2];
   }
 }
 

@@ -25,6 +25,12 @@ inline bool IsForeground(const Distortions& d, const KernelThresholds& t) {
   return (d.cd2 > t.cd2) | (d.alpha_hat < t.alpha_dark_hat) | (d.alpha < t.min_brightness);
 }
 
+// 255 foreground, shadow_mark for a shadow (not foreground, alpha^ at or below tau_alpha_low), else 0.
+inline std::uint8_t MaskValue(const Distortions& d, const KernelThresholds& t, bool foreground) {
+  const int shadow = !foreground & (d.alpha_hat <= t.alpha_low);
+  return static_cast<std::uint8_t>(-static_cast<int>(foreground) | (-shadow & t.shadow_mark));
+}
+
 }  // namespace
 
 void HDTRACK_KERNEL_NAME(const std::uint8_t* __restrict bgr, const KernelPlanes& planes,
@@ -35,7 +41,7 @@ void HDTRACK_KERNEL_NAME(const std::uint8_t* __restrict bgr, const KernelPlanes&
   if (classes == nullptr) {
     for (std::ptrdiff_t i = begin; i < end; ++i) {
       const Distortions d = Distort(p, i, bgr[3 * i], bgr[3 * i + 1], bgr[3 * i + 2]);
-      mask[i] = static_cast<std::uint8_t>(-static_cast<int>(IsForeground(d, t)));
+      mask[i] = MaskValue(d, t, IsForeground(d, t));
     }
     return;
   }
@@ -49,7 +55,7 @@ void HDTRACK_KERNEL_NAME(const std::uint8_t* __restrict bgr, const KernelPlanes&
     const int other = !foreground & !background;
     const int highlight = d.alpha_hat >= 0.0f;
     classes[i] = static_cast<std::uint8_t>(foreground + other * (2 + highlight));
-    mask[i] = static_cast<std::uint8_t>(-static_cast<int>(foreground));
+    mask[i] = MaskValue(d, t, foreground);
   }
 }
 

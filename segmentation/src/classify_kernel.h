@@ -26,10 +26,15 @@ struct KernelThresholds {
   float alpha_high;      // tau_alpha_high
   float alpha_dark_hat;  // tau_alpha_dark on alpha^ (-inf when unset)
   float min_brightness;  // dark-pixel rule on raw alpha
+  // Mask value of a shadow candidate: 0 (shadow is background), or kShadowCandidate for the
+  // texture test (shadow_texture.h) to resolve to 0 or 255.
+  std::uint8_t shadow_mark;
 };
 
-// Classifies pixels [begin, end) of a continuous BGR frame. mask gets 0/255; classes (may be
-// null) gets PixelClass codes. All pointers address pixel 0 of their image.
+inline constexpr std::uint8_t kShadowCandidate = 128;
+
+// Classifies pixels [begin, end) of a continuous BGR frame. mask gets 0/255 (shadow candidates
+// shadow_mark); classes (may be null) gets PixelClass codes. All pointers address pixel 0 of their image.
 using ClassifyRangeFn = void (*)(const std::uint8_t* bgr, const KernelPlanes& planes,
                                  const KernelThresholds& thresholds, std::ptrdiff_t begin, std::ptrdiff_t end,
                                  std::uint8_t* mask, std::uint8_t* classes);

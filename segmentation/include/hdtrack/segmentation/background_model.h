@@ -18,6 +18,23 @@
 //   shadow      else if alpha^ < 0 (same chromaticity, darker);
 //   highlight   otherwise (same chromaticity, brighter).
 //
+// Texture test (after Horprasert): a shadow dims the light but leaves the surface, so the
+// background's texture must still be there under a shadow candidate; dark clothes over a
+// dark floor match its chromaticity but not its texture. For each candidate, over the n
+// candidates W in its (2 r + 1)^2 window (lit and foreground pixels left out, so the edge of
+// a shadow or of the figure does not enter), with channel sums F (frame) and B (background
+// mean) and the model's noise variance s^2 = s_B^2 + s_G^2 + s_R^2:
+//   k     = mean_W(F) / mean_W(B)                  (the shadow's gain)
+//   beta  = cov_W(F, B) / (k var_W(B))             (the share of the background's texture kept)
+//   sigma = sqrt(mean_W(s^2) / (k^2 n var_W(B)))   (beta's noise under a shadow)
+// A shadow (F = k B + noise) gives beta = 1 +- sigma; an object's own surface, unrelated to
+// the floor's texture, beta = 0 +- sigma. With n >= min_pixels and sigma <= max_beta_sigma
+// the candidate is a shadow if beta >= min_texture_kept, else foreground; otherwise (too few
+// candidates, or too little texture above the noise) the same test over a window twice as
+// wide (4 r + 1)^2, and if that cannot tell either, the colour test stands (shadow). beta is invariant to the
+// shadow's darkness. Only candidates are tested (runs of them along a row share per-column
+// sums), so a frame without shadow candidates costs nothing extra.
+//
 // Classification is the per-frame hot path: the model keeps per-pixel constants folded into
 // float planes (structure of arrays) so that a frame costs a few multiply-adds per pixel,
 // vectorised, without a division, a square root or an allocation.
@@ -31,6 +48,15 @@
 namespace hdtrack::seg {
 
 enum class PixelClass : std::uint8_t { Background = 0, Foreground = 1, Shadow = 2, Highlight = 3 };
+
+// The texture test on shadow candidates (above).
+struct TextureTest {
+  bool enabled = true;
+  int radius = 3;                   // 7x7 window
+  double max_beta_sigma = 0.2;      // beta's noise above this: the test cannot tell, the pixel stays shadow
+  double min_texture_kept = 0.5;    // beta at or above: shadow
+  int min_pixels = 12;              // fewer candidates in the window: the pixel stays shadow
+};
 
 struct ModelOptions {
   // r: the share of training (background) pixels each threshold keeps inside the background
@@ -49,6 +75,7 @@ struct ModelOptions {
   // The same rule in the paper's normalised units (tau_alpha_lo on alpha^), when given;
   // both apply (a pixel is foreground when either says so).
   std::optional<double> tau_alpha_dark;
+  TextureTest texture;
 };
 
 // The global thresholds on the normalised distortions.
@@ -62,6 +89,7 @@ struct Thresholds {
   // |alpha^| and of CD^, against which Recalibrate compares a new video.
   double median_abs_alpha_hat = 0.6745;
   double median_cd_hat = 0.8326;
+  TextureTest texture;
 };
 
 // How much Recalibrate widened the normalisers a and b (1 = unchanged).
@@ -86,6 +114,7 @@ class BackgroundModel {
   bool Empty() const { return mean_.empty(); }
   int TrainingFrames() const { return training_frames_; }
   const Thresholds& GetThresholds() const { return thresholds_; }
+  void SetTextureTest(const TextureTest& texture) { thresholds_.texture = texture; }
 
   // Per-pixel statistics: E and s (CV_32FC3, BGR), a and b (CV_32F).
   const cv::Mat& Mean() const { return mean_; }
@@ -93,14 +122,15 @@ class BackgroundModel {
   const cv::Mat& BrightnessRms() const { return brightness_rms_; }
   const cv::Mat& ChromaticityRms() const { return chromaticity_rms_; }
 
-  // Classifies a BGR CV_8UC3 frame of the model's size. `mask` becomes CV_8U 0/255
-  // (255 = foreground; shadow and highlight count as background); `classes`, when given,
+  // Classifies a BGR CV_8UC3 frame of the model's size, with the texture test when enabled.
+  // `mask` becomes CV_8U 0/255 (255 = foreground; shadow and highlight count as background); `classes`, when given,
   // CV_8U PixelClass codes. Outputs are reused when already of the right size and type.
   // parallel: split the frame into row bands over OpenCV's thread pool (cv::parallel_for_);
   // otherwise this thread only.
   void Classify(const cv::Mat& frame_bgr, cv::Mat& mask, cv::Mat* classes = nullptr, bool parallel = false) const;
 
-  // The distortions and class of one pixel of a frame (slow; for tests and tools).
+  // The distortions and colour-test class of one pixel of a frame (slow; for tests and tools;
+  // without the texture test, which needs the pixel's neighbours).
   PixelDistortion Evaluate(const cv::Vec3b& bgr, int x, int y) const;
 
   // Checks the model against a frame of the video to be segmented, mostly empty scene: where
@@ -132,6 +162,8 @@ class BackgroundModel {
   //   alpha^ = (alpha - 1) inv_a
   // with D = sum_c E_c^2 / s_c^2; the CD^2 identity follows from alpha D = sum_c I_c E_c / s_c^2.
   cv::Mat m_[3], w_[3], dn_, inv_a_;
+  // For the texture test: E_B + E_G + E_R and s_B^2 + s_G^2 + s_R^2 per pixel (CV_32F).
+  cv::Mat background_sum_, noise_variance_;
 };
 
 // Replays the training frames (BGR CV_8UC3, all one size) to the visitor, in order; training
