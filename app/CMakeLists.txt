@@ -12,6 +12,7 @@ add_executable(hdtrack
   cmd_synth.cpp
   background_options.cpp
   gait_lab_outputs.cpp
+  walk_camera.cpp
   cmd_calibrate.cpp
   cmd_demo.cpp
 )

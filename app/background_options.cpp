@@ -1,13 +1,23 @@
 #include "background_options.h"
 
+#include <opencv2/imgcodecs.hpp>
+
+#include "hdtrack/core/error.h"
+#include "hdtrack/core/log.h"
+
 namespace hdtrack::app {
 
 void AddBackgroundOptions(CLI::App* cli, BackgroundArgs& args) {
-  auto* background = cli->add_option("--background", args.background,
-                                     "Empty scene: an image, or a video whose frames train the background model");
+  auto* background = cli->add_option(
+      "--background", args.background,
+      "Empty scene: an image, a video whose frames train the background model, or 'auto' (estimated from the "
+      "input video: median of frames sampled over the clip, re-estimated without what moved)");
   auto* bg_frames = cli->add_option("--bg-frames", args.bg_frames,
-                                    "The first N frames of the input video are the empty scene (default 30)");
+                                    "Frames of the input video that show the empty scene: N (the first N, default "
+                                    "30) or A:B (frames A to B inclusive, from 0; A: to the end)");
   background->excludes(bg_frames);
+  cli->add_option("--background-out", args.background_out,
+                  "Write the background image used (PNG; with --background auto also its record, <stem>.json)");
   cli->add_option("--detection-rate", args.detection_rate,
                   "Share of training pixels each threshold keeps as background (default 0.999)");
   cli->add_option("--noise-floor", args.noise_floor,
@@ -16,8 +26,10 @@ void AddBackgroundOptions(CLI::App* cli, BackgroundArgs& args) {
 }
 
 seg::BackgroundSource BackgroundSourceFrom(const BackgroundArgs& args) {
+  if (args.background == "auto") return seg::BackgroundSource::Estimated();
   if (!args.background.empty()) return seg::BackgroundSource::FromPath(args.background);
-  return seg::BackgroundSource::LeadingFrames(args.bg_frames > 0 ? args.bg_frames : 30);
+  if (!args.bg_frames.empty()) return seg::BackgroundSource::FromFrameSpec(args.bg_frames);
+  return seg::BackgroundSource::LeadingFrames(30);
 }
 
 seg::SegmenterOptions SegmenterOptionsFrom(const BackgroundArgs& args) {
@@ -26,6 +38,25 @@ seg::SegmenterOptions SegmenterOptionsFrom(const BackgroundArgs& args) {
   options.model.image_noise_sigma = args.noise_floor;
   options.blob.min_area = args.min_blob_area;
   return options;
+}
+
+seg::Segmenter MakeSegmenterFrom(const BackgroundArgs& args, const std::string& video_path,
+                                 const seg::SegmenterOptions& options) {
+  const seg::BackgroundSource source = BackgroundSourceFrom(args);
+  LogInfo("background: " + source.Describe(video_path));
+  seg::BackgroundEstimate estimate;
+  seg::Segmenter segmenter = seg::MakeSegmenter(source, video_path, options, &estimate);
+  if (args.background_out.empty()) return segmenter;
+  if (source.kind == seg::BackgroundSource::Kind::Estimate) {
+    seg::SaveBackgroundEstimate(estimate, args.background_out);
+  } else {
+    cv::Mat mean;
+    segmenter.Model().Mean().convertTo(mean, CV_8UC3);
+    if (!cv::imwrite(args.background_out, mean))
+      throw Error(args.background_out + ": cannot write the background image (expected a .png, .jpg, ... path)");
+  }
+  LogInfo("background: wrote " + args.background_out);
+  return segmenter;
 }
 
 }  // namespace hdtrack::app

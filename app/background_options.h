@@ -10,15 +10,16 @@
 namespace hdtrack::app {
 
 struct BackgroundArgs {
-  std::string background;  // --background: image or video of the empty scene
-  int bg_frames = 0;       // --bg-frames: the first N frames of the input (default 30)
+  std::string background;  // --background: image or video of the empty scene, or "auto"
+  std::string bg_frames;   // --bg-frames: N (the first N frames, default 30) or A:B (frames A to B)
+  std::string background_out;  // --background-out: write the background image used
   double detection_rate = 0.999;
   double noise_floor = 2.0;
   int min_blob_area = 200;
 };
 
-// Adds --background, --bg-frames (mutually exclusive), --detection-rate, --noise-floor and
-// --min-blob-area to `cli`, writing into `args` (which must outlive the parse).
+// Adds --background, --bg-frames (mutually exclusive), --background-out, --detection-rate,
+// --noise-floor and --min-blob-area to `cli`, writing into `args` (which must outlive the parse).
 void AddBackgroundOptions(CLI::App* cli, BackgroundArgs& args);
 
 // The background source the options name (--bg-frames 30 when neither is given).
@@ -26,5 +27,11 @@ seg::BackgroundSource BackgroundSourceFrom(const BackgroundArgs& args);
 
 // Segmenter options with the model and blob settings of `args` (the rest default).
 seg::SegmenterOptions SegmenterOptionsFrom(const BackgroundArgs& args);
+
+// The segmenter for `video_path` from the options: trains (or, with --background auto,
+// estimates) the background, logs where it came from and writes --background-out (for an
+// estimate with its record, <stem>.json).
+seg::Segmenter MakeSegmenterFrom(const BackgroundArgs& args, const std::string& video_path,
+                                 const seg::SegmenterOptions& options);
 
 }  // namespace hdtrack::app

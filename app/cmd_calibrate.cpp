@@ -14,7 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "background_options.h"
 #include "command.h"
+#include "walk_camera.h"
 #include "hdtrack/calibration/calibrate.h"
 #include "hdtrack/calibration/point_pairs.h"
 #include "hdtrack/core/error.h"
@@ -31,6 +33,9 @@ struct CalibrateOptions {
   std::string method = "tsai", objective = "image";
   double square_mm = 0;
   bool willson = false, leave_one_out = false, compare = false;
+  std::string from_video, align_to;
+  WalkCameraArgs walk;
+  BackgroundArgs background;
 };
 
 bool IsImageFile(const std::filesystem::path& p) {
@@ -163,8 +168,52 @@ void WriteJson(const nlohmann::json& j, const std::string& path) {
   std::filesystem::rename(tmp, path);
 }
 
+// --from-video: the camera from the walking person (no checkerboard).
+int RunFromVideo(const CalibrateOptions& o) {
+  const calib::WalkCalibration c = CameraFromWalkVideo(o.from_video, o.background, o.walk);
+  Camera camera = c.camera;
+  if (!o.align_to.empty()) {
+    // A walk fixes the floor but not where on it the world's origin and axes lie: take those from the other camera.
+    const Camera other = LoadCamera(o.align_to);
+    camera = calib::AttitudeCamera(camera.width, camera.height, camera.fx, c.height_mm, c.pitch_deg, c.roll_deg,
+                                   other.Centre().x(), other.Centre().y(), calib::AttitudeOf(other).yaw_deg);
+    camera.reprojection_rms_px = c.rms_px;
+  }
+  SaveCamera(camera, o.out);
+  std::printf("\nWrote %s (from the walk in %s)\n", o.out.c_str(), o.from_video.c_str());
+  if (!o.report.empty()) {
+    nlohmann::json j;
+    j["video"] = o.from_video;
+    j["height_mm"] = c.height_mm;
+    j["pitch_deg"] = c.pitch_deg;
+    j["roll_deg"] = c.roll_deg;
+    j["focal_px"] = c.focal_px;
+    j["hfov_deg"] = c.hfov_deg;
+    j["focal_estimated"] = c.focal_estimated;
+    j["focal_note"] = c.focal_note;
+    j["focal_relative_error"] = c.focal_relative_error;
+    j["height_error_mm"] = c.height_error_mm;
+    j["pitch_error_deg"] = c.pitch_error_deg;
+    j["roll_error_deg"] = c.roll_error_deg;
+    j["frames_with_person"] = c.observations;
+    j["frames_used"] = c.used;
+    j["rejected_frames"] = c.rejected_frames;
+    j["rms_px"] = c.rms_px;
+    j["walking_height_mm"] = c.walking_height_mm;
+    j["height_above_floor_rms_mm"] = c.height_above_floor_rms_mm;
+    j["height_above_floor_sd_percent"] = c.height_above_floor_sd_percent;
+    WriteJson(j, o.report);
+  }
+  return 0;
+}
+
 int Run(const CalibrateOptions& o) {
-  if (o.images.empty() == o.points.empty()) throw Error("give either --images (checkerboards) or --points (point pairs)");
+  if (!o.from_video.empty()) {
+    if (!o.images.empty() || !o.points.empty()) throw Error("--from-video excludes --images and --points");
+    return RunFromVideo(o);
+  }
+  if (o.images.empty() == o.points.empty())
+    throw Error("give either --images (checkerboards), --points (point pairs) or --from-video (a walk)");
   const Method method = o.method == "zhang" ? Method::kZhang : Method::kTsai;
   if (o.willson && (method != Method::kTsai || o.points.empty()))
     throw Error("--willson applies to --points with --method tsai");
@@ -264,8 +313,8 @@ Command RegisterCalibrate(CLI::App& app) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* cmd = app.add_subcommand(
       "calibrate",
-      "Calibrate the camera from checkerboard images (Tsai's method, or Zhang's through OpenCV)\n"
-      "or from world/image point pairs (Tsai's method); writes camera.yml");
+      "Calibrate the camera from checkerboard images (Tsai's method, or Zhang's through OpenCV),\n"
+      "from world/image point pairs (Tsai's method) or from a person walking in a video; writes camera.yml");
   auto* images = cmd->add_option("--images", o->images, "Checkerboard images: files, folders or glob patterns");
   cmd->add_option("--board", o->board, "Inner corners of the checkerboard, WxH (e.g. 9x6)");
   cmd->add_option("--square", o->square_mm, "Checkerboard square size, mm");
@@ -292,6 +341,16 @@ Command RegisterCalibrate(CLI::App& app) {
   cmd->add_option("--report", o->report, "Also write the figures as JSON to this file");
   cmd->add_option("--out", o->out, "camera.yml to write (OpenCV FileStorage YAML)")->required();
   images->excludes(points);
+  cmd->add_option("--from-video", o->from_video,
+                  "Calibrate from a person walking on a flat floor in this video (no checkerboard): height, pitch, "
+                  "roll and, with enough perspective, the focal length")
+      ->check(CLI::ExistingFile);
+  AddWalkCameraOptions(cmd, o->walk, true);
+  cmd->add_option("--align-to", o->align_to,
+                  "With --from-video: put the estimated camera at this camera's floor position and yaw (which a walk "
+                  "cannot tell), to compare tracks with a known camera's")
+      ->check(CLI::ExistingFile);
+  AddBackgroundOptions(cmd, o->background);
   return {cmd, [o] { return Run(*o); }};
 }
 

@@ -86,8 +86,18 @@ class Mog2Baseline {
 };
 
 // Warms MOG2 on the background the Horprasert model was trained on.
-void WarmMog2(Mog2Baseline& mog2, const seg::BackgroundSource& source) {
-  if (source.kind == seg::BackgroundSource::Kind::Image) {
+void WarmMog2(Mog2Baseline& mog2, const seg::BackgroundSource& source, const seg::BackgroundModel& model,
+              const std::string& video_path) {
+  if (source.kind == seg::BackgroundSource::Kind::Estimate) {
+    cv::Mat image;
+    model.Mean().convertTo(image, CV_8UC3);
+    for (int i = 0; i < 30; ++i) mog2.Warm(image);
+  } else if (source.kind == seg::BackgroundSource::Kind::FrameRange) {
+    VideoReader reader(video_path);
+    cv::Mat frame;
+    while ((source.last < 0 || reader.FramesRead() <= source.last) && reader.Read(frame))
+      if (reader.FramesRead() > source.first) mog2.Warm(frame);
+  } else if (source.kind == seg::BackgroundSource::Kind::Image) {
     const cv::Mat image = cv::imread(source.path, cv::IMREAD_COLOR);
     for (int i = 0; i < 30; ++i) mog2.Warm(image);
   } else if (source.kind == seg::BackgroundSource::Kind::Video) {
@@ -157,7 +167,6 @@ void PrintScores(const std::vector<const MethodScores*>& methods, long frames, c
 
 int RunSegment(SegmentArgs args) {
   VideoReader video(args.video);
-  const seg::BackgroundSource source = BackgroundSourceFrom(args.background);
 
   std::optional<Camera> camera;
   if (!args.camera.empty()) {
@@ -183,8 +192,8 @@ int RunSegment(SegmentArgs args) {
   options.parallel = args.parallel;
   options.update_rate = args.update_rate;
   options.model.texture.enabled = !args.no_shadow_texture;
-  LogInfo("segment: training the background model on " + source.Describe(args.video));
-  seg::Segmenter segmenter = seg::MakeSegmenter(source, args.video, options);
+  const seg::BackgroundSource source = BackgroundSourceFrom(args.background);
+  seg::Segmenter segmenter = MakeSegmenterFrom(args.background, args.video, options);
   const seg::Thresholds& t = segmenter.Model().GetThresholds();
   LogVerbose("segment: thresholds tau_CD " + std::to_string(t.tau_cd) + ", tau_alpha " +
              std::to_string(t.tau_alpha_low) + " .. " + std::to_string(t.tau_alpha_high));
@@ -203,7 +212,7 @@ int RunSegment(SegmentArgs args) {
   std::optional<Mog2Baseline> mog2;
   if (evaluate) {
     mog2.emplace(options);
-    WarmMog2(*mog2, source);
+    WarmMog2(*mog2, source, segmenter.Model(), args.video);
   }
   OriginErrors paper_error, ground_error, fused_error;
   double distance_sum = 0;

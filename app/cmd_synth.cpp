@@ -20,9 +20,11 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "command.h"
+#include "hdtrack/calibration/walk_calibration.h"
 #include "interrupt.h"
 #include "hdtrack/core/camera.h"
 #include "hdtrack/core/error.h"
@@ -50,7 +52,40 @@ struct SynthArgs {
   std::string clothes = "everyday", floor;
   unsigned seed = 1;
   int frames = 0, skip_frames = 0, antialias = 2;
+  // With --view: the camera's height, pitch, roll and field of view (NaN: the placement's).
+  double camera_height_mm = NAN, pitch_deg = NAN, roll_deg = NAN, hfov_deg = NAN, camera_distance_mm = NAN;
 };
+
+constexpr double kMinAimedDistanceMm = 2000;  // nearer, a pitched camera cannot frame a walk
+
+// The placed view camera moved to the height, pitch, roll and field of view asked for, its
+// yaw kept. It stands --camera-distance from the walk's centre M (horizontally); without it,
+// pitched down (more than 1 degree) from above M, where its optical axis passes through M
+// (when that is at least 2 m away), else at the placement's distance. Without --hfov the
+// focal length scales with the distance, keeping the figure's size.
+Camera AdjustViewCamera(const render::ViewPlacement& placement, const SynthArgs& args) {
+  const Camera& placed = placement.camera;
+  const calib::CameraAttitude attitude = calib::AttitudeOf(placed);
+  const double height = std::isnan(args.camera_height_mm) ? attitude.height_mm : args.camera_height_mm;
+  const double pitch = std::isnan(args.pitch_deg) ? attitude.pitch_deg : args.pitch_deg;
+  const double roll = std::isnan(args.roll_deg) ? attitude.roll_deg : args.roll_deg;
+  double distance = placement.distance_mm;
+  const double rise = height - placement.target.z();
+  const double aimed = pitch > 1 && rise > 0 ? rise / std::tan(pitch * M_PI / 180) : 0;
+  if (!std::isnan(args.camera_distance_mm)) distance = args.camera_distance_mm;
+  else if (aimed >= kMinAimedDistanceMm) distance = aimed;
+  else if (pitch > 1)
+    LogWarning("--pitch " + std::to_string(pitch) + " from " + std::to_string(static_cast<int>(height)) +
+               " mm would aim at the walk from " + std::to_string(static_cast<int>(aimed)) +
+               " mm; the camera stays at the placement's distance (give --camera-distance)");
+  const double focal =
+      std::isnan(args.hfov_deg) ? placed.fx * distance / placement.distance_mm : calib::FocalFromHfov(args.hfov_deg, placed.width);
+  const double yaw = attitude.yaw_deg * M_PI / 180;
+  const Eigen::Vector2d axis(-std::sin(yaw), std::cos(yaw));
+  const Eigen::Vector2d position = placement.target.head<2>() - distance * axis;
+  return calib::AttitudeCamera(placed.width, placed.height, focal, height, pitch, roll, position.x(), position.y(),
+                               attitude.yaw_deg);
+}
 
 std::string FrameName(long frame) {
   char name[32];
@@ -289,6 +324,16 @@ int RunSynth(const SynthArgs& args) {
         render::PlaceViewCamera(render::ParseViewAngle(args.view.empty() ? "side" : args.view), clip.poses, size.width,
                                 size.height, stature);
     camera = placement.camera;
+    if (!std::isnan(args.camera_height_mm) || !std::isnan(args.pitch_deg) || !std::isnan(args.roll_deg) ||
+        !std::isnan(args.hfov_deg) || !std::isnan(args.camera_distance_mm)) {
+      camera = AdjustViewCamera(placement, args);
+      const calib::CameraAttitude a = calib::AttitudeOf(camera);
+      char line[256];
+      std::snprintf(line, sizeof line, "camera: %.0f mm high, pitch %.1f deg, roll %.1f deg, f = %.0f px (%.1f deg "
+                    "horizontally)", a.height_mm, a.pitch_deg, a.roll_deg, camera.fx,
+                    calib::HfovFromFocal(camera.fx, camera.width));
+      LogInfo(line);
+    }
     char line[256];
     std::snprintf(line, sizeof line, "camera: %s view, %.2f m from the walk's centre, f = %.0f px, figure %.0f %% of the "
                   "image height there", args.view.empty() ? "side" : args.view.c_str(), placement.distance_mm / 1000,
@@ -396,6 +441,15 @@ Command RegisterSynth(CLI::App& app) {
   auto* camera = cli->add_option("--camera", args->camera, "camera.yml to film with (its image size is used)")
                      ->check(CLI::ExistingFile);
   cli->add_option("--view", args->view, "Place a camera: side, front or oblique:DEG (default side)")->excludes(camera);
+  for (auto [name, value, what] : {std::tuple{"--camera-height", &args->camera_height_mm, "mm above the floor"},
+                                   std::tuple{"--pitch", &args->pitch_deg, "degrees down"},
+                                   std::tuple{"--roll", &args->roll_deg, "degrees (right side down)"},
+                                   std::tuple{"--hfov", &args->hfov_deg, "degrees, horizontal field of view"},
+                                   std::tuple{"--camera-distance", &args->camera_distance_mm,
+                                              "horizontal distance from the walk's centre, mm"}})
+    cli->add_option(name, *value, std::string("With --view: the camera's ") + what +
+                                      " (a pitched camera stands where it looks at the walk's centre)")
+        ->excludes(camera);
   cli->add_option("--size", args->size, "Image size WIDTHxHEIGHT with --view")->capture_default_str();
   cli->add_option("--fps", args->fps, "Frames per second (the motion is resampled)")
       ->capture_default_str()

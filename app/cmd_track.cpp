@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "background_options.h"
+#include "walk_camera.h"
 #include "command.h"
 #include "gait_lab_outputs.h"
 #include "hdtrack/core/bvh_export.h"
@@ -45,6 +46,7 @@ struct TrackArgs {
   std::string video, camera, model, out, overlay, bvh, landmarks, parallel;
   BackgroundArgs background;
   GaitLabArgs gait_lab;  // --trc, --angles, --angles-plot
+  WalkCameraArgs walk_camera;
   double stature_mm = 0;
   int particles = 250;
   std::string levels = "all";
@@ -391,12 +393,13 @@ HierarchicalModel LoadTrackingModel(const TrackArgs& args) {
 int TrackSilhouettes(const TrackArgs& args) {
   if (args.video.empty() || args.camera.empty())
     throw Error("silhouette tracking needs --video and --camera (or give --landmarks)");
-  const Camera camera = LoadCamera(args.camera);
+  const Camera camera =
+      LoadOrEstimateCamera(args.camera, args.video, args.background, {args.stature_mm, args.walk_camera.hfov_deg});
   const HierarchicalModel model = LoadTrackingModel(args);
   const cv::Size score_size = ParseSize(args.score_size, "--score-size");
 
   seg::Segmenter segmenter =
-      seg::MakeSegmenter(BackgroundSourceFrom(args.background), args.video, SegmenterOptionsFrom(args.background));
+      MakeSegmenterFrom(args.background, args.video, SegmenterOptionsFrom(args.background));
   const ReadAhead ahead = ReadAheadFrames(args.video, segmenter, camera, args.stature_mm);
   const StatureEstimate stature_estimate =
       ChooseStature(args, ahead, ApparentHeightPerStature(Tracker(model, TrackerOptionsFrom(args))));
@@ -567,8 +570,11 @@ Command RegisterTrack(CLI::App& app) {
       "track", "Track a walking person in 3D from one calibrated camera: silhouettes (background subtraction) or 2D "
                "landmarks, condensation with the model's HMM and hierarchical refinement; writes track.csv row by row");
   cli->add_option("--video", args->video, "Input video (streamed)")->check(CLI::ExistingFile);
-  cli->add_option("--camera", args->camera, "camera.yml (hdtrack calibrate, or synth --camera-out)")
-      ->check(CLI::ExistingFile);
+  cli->add_option("--camera", args->camera,
+                  "camera.yml (hdtrack calibrate, or synth --camera-out), or auto: estimated from the walk first "
+                  "(as calibrate --from-video; with --hfov)")
+      ->check(CLI::ExistingFile | CLI::IsMember({"auto"}));
+  AddWalkCameraOptions(cli, args->walk_camera, false);
   cli->add_option("--model", args->model, "model.hdm (hdtrack train)")->required()->check(CLI::ExistingFile);
   AddBackgroundOptions(cli, args->background);
   cli->add_option("--stature-mm", args->stature_mm, "The person's stature (default: estimated from the first frames)")

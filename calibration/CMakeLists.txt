@@ -10,6 +10,7 @@ add_library(hdtrack_calibration
   src/checkerboard.cpp
   src/zhang.cpp
   src/calibrate.cpp
+  src/walk_calibration.cpp
 )
 hdtrack_public_library(hdtrack_calibration calibration)
 target_link_libraries(hdtrack_calibration PUBLIC hdtrack_core)

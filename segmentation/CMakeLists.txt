@@ -8,9 +8,11 @@ add_library(hdtrack_segmentation
   src/origin_cue.cpp
   src/segmenter.cpp
   src/evaluation.cpp
+  src/background_estimate.cpp
+  src/head_foot.cpp
 )
 hdtrack_public_library(hdtrack_segmentation segmentation)
-target_link_libraries(hdtrack_segmentation PUBLIC hdtrack_core)
+target_link_libraries(hdtrack_segmentation PUBLIC hdtrack_core PRIVATE nlohmann_json::nlohmann_json)
 
 # The classification loop, once per x86-64 level; classify_dispatch.cpp picks at run time.
 # -ffp-contract=fast lets the wide variants use FMA (ISO C++ mode turns contraction off).

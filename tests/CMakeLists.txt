@@ -31,6 +31,7 @@ target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_jso
 
 hdtrack_add_test_suite(test_calib
   test_calib.cpp
+  test_walk_calibration.cpp
 )
 target_link_libraries(test_calib PRIVATE hdtrack_calibration)
 
@@ -51,8 +52,9 @@ hdtrack_add_test_suite(test_app
   test_cmd_synth.cpp
   test_gait_lab.cpp
   test_interrupt.cpp
+  test_cmd_calibrate_walk.cpp
 )
-target_link_libraries(test_app PRIVATE hdtrack_core hdtrack_render nlohmann_json::nlohmann_json)
+target_link_libraries(test_app PRIVATE hdtrack_core hdtrack_render hdtrack_calibration nlohmann_json::nlohmann_json)
 
 add_executable(hdtrack_bench
   bench/bench_main.cpp
@@ -69,8 +71,9 @@ target_compile_definitions(hdtrack_bench PRIVATE HDTRACK_SHARED_DATA="${HDTRACK_
 hdtrack_add_test_suite(test_seg
   test_seg.cpp
   test_seg_command.cpp
+  test_seg_estimate.cpp
 )
-target_link_libraries(test_seg PRIVATE hdtrack_segmentation)
+target_link_libraries(test_seg PRIVATE hdtrack_segmentation nlohmann_json::nlohmann_json)
 
 # The speed yardstick: MOG2's frame rate on a video's frames (scripts/speed_ratio.sh).
 add_executable(hdtrack_mog2_rate bench/mog2_rate.cpp)

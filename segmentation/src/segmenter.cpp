@@ -67,12 +67,48 @@ BackgroundSource BackgroundSource::FromPath(const std::string& path) {
   return cv::haveImageReader(path) ? Image(path) : Video(path);
 }
 
+namespace {
+
+// A whole non-negative number, the whole text; -1 when it is not one.
+long ParseFrameNumber(const std::string& text) {
+  if (text.empty() || text.size() > 9 || text.find_first_not_of("0123456789") != std::string::npos) return -1;
+  return std::stol(text);
+}
+
+}  // namespace
+
+BackgroundSource BackgroundSource::FromFrameSpec(const std::string& spec) {
+  const auto bad = [&spec](const std::string& why) {
+    return Error("--bg-frames '" + spec + "': " + why);
+  };
+  const std::size_t colon = spec.find(':');
+  if (colon == std::string::npos) {
+    const long n = ParseFrameNumber(spec);
+    if (n < 0) throw bad("expected N (the first N frames) or A:B (frames A to B, inclusive)");
+    if (n < 2) throw bad("expected at least 2 background frames");
+    return LeadingFrames(static_cast<int>(n));
+  }
+  const long first = ParseFrameNumber(spec.substr(0, colon));
+  const std::string last_text = spec.substr(colon + 1);
+  const long last = last_text.empty() ? -1 : ParseFrameNumber(last_text);
+  if (first < 0 || (!last_text.empty() && last < 0))
+    throw bad("expected A:B with frame numbers A <= B (from 0, B included), or A: for A to the end");
+  if (last >= 0 && last < first + 1) throw bad("expected at least 2 background frames (A < B)");
+  return FrameRange(first, last);
+}
+
 std::string BackgroundSource::Describe(const std::string& video_path) const {
   switch (kind) {
     case Kind::Image:
       return "background image " + path;
     case Kind::Video:
       return "background video " + path + (frames > 0 ? " (at most " + std::to_string(frames) + " frames)" : "");
+    case Kind::FrameRange:
+      return "frames " + std::to_string(first) + " to " + (last >= 0 ? std::to_string(last) : "the end") + " of " +
+             video_path;
+    case Kind::Estimate:
+      return "estimated from " + video_path + " (at most " + std::to_string(estimate.max_samples) +
+             " frames sampled over the clip)";
     case Kind::LeadingFrames:
       break;
   }
@@ -93,12 +129,15 @@ void CheckSize(cv::Size got, cv::Size want, const std::string& path, const std::
                 std::to_string(want.height) + ")");
 }
 
-// Replays the first `limit` frames (0 = all) of a video, re-opening it on each replay.
-FrameReplay VideoReplay(const std::string& path, int limit, bool require_limit) {
-  return [path, limit, require_limit](const FrameVisitor& visit) {
+// Replays frames first..first + limit - 1 (limit 0: to the end) of a video, re-opening it on
+// each replay.
+FrameReplay VideoReplay(const std::string& path, long first, long limit, bool require_limit) {
+  return [path, first, limit, require_limit](const FrameVisitor& visit) {
     VideoReader reader(path);
     cv::Mat frame;
-    while ((limit == 0 || reader.FramesRead() < limit) && reader.Read(frame)) {
+    const long end = limit == 0 ? -1 : first + limit;
+    while ((end < 0 || reader.FramesRead() < end) && reader.Read(frame)) {
+      if (reader.FramesRead() <= first) continue;
       try {
         visit(frame);
       } catch (const Error& e) {
@@ -107,16 +146,19 @@ FrameReplay VideoReplay(const std::string& path, int limit, bool require_limit) 
     }
     if (reader.EndedEarly()) LogWarning(path + ": video ends after " + std::to_string(reader.FramesRead()) +
                                         " frames of " + std::to_string(reader.FrameCountHint()) + " (truncated?)");
-    if (require_limit && reader.FramesRead() < limit)
-      throw Error(path + ": has only " + std::to_string(reader.FramesRead()) + " frames, " + std::to_string(limit) +
-                  " background frames were asked for");
+    if (require_limit && reader.FramesRead() < end)
+      throw Error(path + ": has only " + std::to_string(reader.FramesRead()) + " frames, background frames " +
+                  std::to_string(first) + " to " + std::to_string(end - 1) + " were asked for");
+    if (first > 0 && reader.FramesRead() < first + 2)
+      throw Error(path + ": has only " + std::to_string(reader.FramesRead()) +
+                  " frames, background frames from frame " + std::to_string(first) + " were asked for");
   };
 }
 
 }  // namespace
 
 BackgroundModel TrainFromSource(const BackgroundSource& source, const std::string& video_path,
-                                const ModelOptions& options, cv::Mat* image) {
+                                const ModelOptions& options, cv::Mat* image, BackgroundEstimate* estimate) {
   if (image) image->release();
   const cv::Size size = VideoSize(video_path);
   switch (source.kind) {
@@ -132,7 +174,7 @@ BackgroundModel TrainFromSource(const BackgroundSource& source, const std::strin
       const cv::Size background_size = VideoSize(source.path);
       CheckSize(background_size, size, source.path, video_path);
       try {
-        return TrainBackground(VideoReplay(source.path, source.frames, false), options);
+        return TrainBackground(VideoReplay(source.path, 0, source.frames, false), options);
       } catch (const Error& e) {
         const std::string what = e.what();
         if (what.rfind(source.path, 0) == 0) throw;
@@ -142,15 +184,27 @@ BackgroundModel TrainFromSource(const BackgroundSource& source, const std::strin
     case BackgroundSource::Kind::LeadingFrames:
       if (source.frames < 2)
         throw Error("--bg-frames " + std::to_string(source.frames) + ": expected at least 2 background frames");
-      return TrainBackground(VideoReplay(video_path, source.frames, true), options);
+      return TrainBackground(VideoReplay(video_path, 0, source.frames, true), options);
+    case BackgroundSource::Kind::FrameRange:
+      return TrainBackground(
+          VideoReplay(video_path, source.first, source.last >= 0 ? source.last - source.first + 1 : 0, true), options);
+    case BackgroundSource::Kind::Estimate: {
+      BackgroundEstimate result = EstimateBackground(video_path, source.estimate);
+      if (result.trusted) LogInfo(result.Summary());
+      else LogWarning(video_path + ": " + result.Summary());
+      if (image) *image = result.image;
+      BackgroundModel model = BackgroundFromImage(result.image, options);
+      if (estimate) *estimate = std::move(result);
+      return model;
+    }
   }
   throw Error("unknown background source");
 }
 
 Segmenter MakeSegmenter(const BackgroundSource& source, const std::string& video_path,
-                        const SegmenterOptions& options) {
+                        const SegmenterOptions& options, BackgroundEstimate* estimate) {
   cv::Mat image;
-  BackgroundModel model = TrainFromSource(source, video_path, options.model, &image);
+  BackgroundModel model = TrainFromSource(source, video_path, options.model, &image, estimate);
   if (!image.empty()) return Segmenter(std::move(model), std::move(image), options);
   return Segmenter(std::move(model), options);
 }

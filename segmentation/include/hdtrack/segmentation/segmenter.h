@@ -13,6 +13,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "hdtrack/segmentation/background_estimate.h"
 #include "hdtrack/segmentation/background_model.h"
 #include "hdtrack/segmentation/blob.h"
 
@@ -66,29 +67,58 @@ class Segmenter {
   SegmentResult result_;
 };
 
-// Where the background comes from (`--background image|video` or `--bg-frames N`).
+// Where the background comes from (`--background image|video|auto` or `--bg-frames N|A:B`).
 struct BackgroundSource {
-  enum class Kind { Image, Video, LeadingFrames };
+  enum class Kind { Image, Video, LeadingFrames, FrameRange, Estimate };
   Kind kind = Kind::LeadingFrames;
   std::string path;      // Image / Video
   int frames = 30;       // LeadingFrames: N; Video: at most this many (0 = all)
+  long first = 0, last = -1;  // FrameRange: frames first..last of the input, inclusive (-1: to the end)
+  BackgroundEstimateOptions estimate;  // Estimate: sampling and masking settings
 
-  static BackgroundSource Image(std::string path) { return {Kind::Image, std::move(path), 0}; }
-  static BackgroundSource Video(std::string path, int max_frames = 0) { return {Kind::Video, std::move(path), max_frames}; }
-  static BackgroundSource LeadingFrames(int n) { return {Kind::LeadingFrames, "", n}; }
+  static BackgroundSource Image(std::string path) { return Make(Kind::Image, std::move(path), 0); }
+  static BackgroundSource Video(std::string path, int max_frames = 0) {
+    return Make(Kind::Video, std::move(path), max_frames);
+  }
+  static BackgroundSource LeadingFrames(int n) { return Make(Kind::LeadingFrames, "", n); }
+  static BackgroundSource FrameRange(long first, long last) {
+    BackgroundSource s = Make(Kind::FrameRange, "", 0);
+    s.first = first;
+    s.last = last;
+    return s;
+  }
+  // A background estimated from the input video itself (EstimateBackground).
+  static BackgroundSource Estimated(BackgroundEstimateOptions options = {}) {
+    BackgroundSource s = Make(Kind::Estimate, "", 0);
+    s.estimate = options;
+    return s;
+  }
   // From a `--background` path: an image when OpenCV has an image reader for it, else a video.
   static BackgroundSource FromPath(const std::string& path);
+  // From a `--bg-frames` value: "N" (the first N frames) or "A:B" / "A:" (frames A to B inclusive / to the end).
+  static BackgroundSource FromFrameSpec(const std::string& spec);
   std::string Describe(const std::string& video_path) const;
+
+ private:
+  static BackgroundSource Make(Kind kind, std::string path, int frames) {
+    BackgroundSource s;
+    s.kind = kind;
+    s.path = std::move(path);
+    s.frames = frames;
+    return s;
+  }
 };
 
 // Trains the model for `video_path` (whose first frames LeadingFrames uses); errors name the
 // file and frame, and a size different from the video's. `image`, when given, receives the
-// background image for Kind::Image (empty otherwise).
+// background image for Kind::Image and Kind::Estimate (empty otherwise); `estimate`, when given,
+// the estimate's record for Kind::Estimate (which also logs a warning when it is not trusted).
 BackgroundModel TrainFromSource(const BackgroundSource& source, const std::string& video_path,
-                                const ModelOptions& options = {}, cv::Mat* image = nullptr);
+                                const ModelOptions& options = {}, cv::Mat* image = nullptr,
+                                BackgroundEstimate* estimate = nullptr);
 
 // TrainFromSource wrapped in a Segmenter.
 Segmenter MakeSegmenter(const BackgroundSource& source, const std::string& video_path,
-                        const SegmenterOptions& options = {});
+                        const SegmenterOptions& options = {}, BackgroundEstimate* estimate = nullptr);
 
 }  // namespace hdtrack::seg
