@@ -3,22 +3,23 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/imgproc.hpp>
+
 namespace hdtrack::seg {
 namespace {
 
-// Mean column of the foreground in rows [first, last) of the box; NaN when empty.
-double MeanColumn(const cv::Mat& foreground, const cv::Rect& box, int first, int last) {
-  double sum = 0;
-  long count = 0;
-  for (int y = std::max(first, box.y); y < std::min(last, box.y + box.height); ++y) {
-    const auto* row = foreground.ptr<std::uint8_t>(y);
-    for (int x = box.x; x < box.x + box.width; ++x)
-      if (row[x]) {
-        sum += x;
-        ++count;
-      }
-  }
-  return count ? sum / static_cast<double>(count) : std::nan("");
+// The blob's main axis (second moments of its pixels): the centroid and dx/dy along it. A
+// walking person's legs and arms swing about the body's vertical, so the axis follows the
+// body's vertical better than the columns of the head top and the lowest foot (the stance
+// foot is up to half a stride from under the head).
+bool MainAxis(const cv::Mat& foreground, const cv::Rect& box, Eigen::Vector2d& centroid, double& slope) {
+  const cv::Moments m = cv::moments(foreground(box), true);
+  if (m.m00 <= 0) return false;
+  centroid = {box.x + m.m10 / m.m00, box.y + m.m01 / m.m00};
+  // Angle of the major axis from the image's vertical: tan(2 phi) = 2 mu11 / (mu02 - mu20).
+  const double phi = 0.5 * std::atan2(2 * m.mu11, m.mu02 - m.mu20);
+  slope = std::tan(phi);
+  return std::isfinite(slope);
 }
 
 }  // namespace
@@ -48,12 +49,14 @@ std::optional<HeadFoot> FindHeadFoot(const cv::Mat& foreground, const Blob& blob
   const double aspect = static_cast<double>(b.height) / std::max(1, b.width);
   if (aspect < options.min_aspect || aspect > options.max_aspect) return reject(HeadFootReject::Shape);
   if (blob.components > options.max_components) return reject(HeadFootReject::Fragments);
-  const int band = std::max(1, static_cast<int>(std::lround(options.band * b.height)));
+  Eigen::Vector2d centroid;
+  double slope = 0;
+  if (!MainAxis(foreground, b, centroid, slope)) return reject(HeadFootReject::Shape);
   HeadFoot points;
-  // Pixel centres are integers: the blob's outer edges lie half a pixel beyond its first and last rows.
-  points.head_px = {MeanColumn(foreground, b, b.y, b.y + band), b.y - 0.5};
-  points.foot_px = {MeanColumn(foreground, b, b.y + b.height - band, b.y + b.height), b.y + b.height - 0.5};
-  if (!std::isfinite(points.head_px.x()) || !std::isfinite(points.foot_px.x())) return reject(HeadFootReject::Shape);
+  // Rows: the blob's outer edges, half a pixel beyond its first and last rows (pixel centres are integers).
+  const double top = b.y - 0.5, bottom = b.y + b.height - 0.5;
+  points.head_px = {centroid.x() + (top - centroid.y()) * slope, top};
+  points.foot_px = {centroid.x() + (bottom - centroid.y()) * slope, bottom};
   if (reason) *reason = HeadFootReject::None;
   return points;
 }

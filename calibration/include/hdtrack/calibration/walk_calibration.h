@@ -12,10 +12,12 @@
 // Here all of that is one least-squares fit of the camera to the points (so that every frame
 // counts by its pixel error and no vanishing point at infinity needs special care): a pinhole
 // camera with the principal point at the image centre, square pixels and no distortion, at
-// height h above the floor, pitched down by theta and rolled by rho; per frame the foot point
-// is back-projected onto the floor and the head predicted straight above it at the walking
-// height H = stature * walking_height_per_stature (and the head back-projected to height H
-// predicts the foot), residuals in pixels. Levenberg-Marquardt from several starting pitches;
+// height h above the floor, pitched down by theta and rolled by rho; per frame the person
+// stands at a floor point P (the frame's latent, solved by Gauss-Newton for each camera tried:
+// variable projection) with the foot at P and the head straight above it at the walking height
+// H = stature * walking_height_per_stature, residuals the four pixel coordinates' errors (so
+// that no point's noise is amplified by back-projecting it along a grazing ray).
+// Levenberg-Marquardt over the camera from several starting pitches;
 // frames whose residual exceeds `outlier_factor` times the median are dropped and the fit
 // repeated (a robust fit: a mis-segmented frame does not move it).
 //

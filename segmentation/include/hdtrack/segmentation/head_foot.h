@@ -11,7 +11,6 @@
 namespace hdtrack::seg {
 
 struct HeadFootOptions {
-  double band = 0.04;            // rows averaged at the top and at the bottom, share of the blob's height
   int border_margin_px = 2;      // a blob this close to the image edge is cut off there
   double min_height_px = 24;     // smaller blobs locate nothing to a pixel
   double min_aspect = 1.3;       // height over width: a person upright (not a blob merged with a shadow)
@@ -19,9 +18,10 @@ struct HeadFootOptions {
   int max_components = 4;        // more fragments: too broken to trust its extremes
 };
 
+// Where the blob's main axis (through its centroid) crosses its top and bottom edges.
 struct HeadFoot {
-  Eigen::Vector2d head_px = Eigen::Vector2d::Zero();  // top edge of the blob, mean column of its top band
-  Eigen::Vector2d foot_px = Eigen::Vector2d::Zero();  // bottom edge, mean column of its bottom band
+  Eigen::Vector2d head_px = Eigen::Vector2d::Zero();
+  Eigen::Vector2d foot_px = Eigen::Vector2d::Zero();
 };
 
 // Why a blob gives no points, for the user's report.
