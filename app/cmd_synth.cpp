@@ -1,7 +1,7 @@
-// hdtrack synth: the test-data generator (SPEC section 3). A shaded cone-and-sphere
-// figure driven by a BVH walk, filmed by a calibrated or placed camera over a
-// background, written as video, truth CSV, 2D landmarks, per-frame masks, the camera
-// and the clean background.
+// hdtrack synth: the test-data generator (SPEC section 3). A shaded figure (the tracker's
+// cones and sphere, or with --body varied a person unlike them) driven by a BVH walk,
+// filmed by a calibrated or placed camera over a background, written as video, truth CSV,
+// 2D landmarks, per-frame masks, the camera and the clean background.
 //
 // Placement: the motion stays where core/mocap.h puts it (ground z = 0, heading kept);
 // --stature-mm scales every coordinate by stature / clip stature about the world
@@ -34,6 +34,7 @@
 #include "hdtrack/core/track_csv.h"
 #include "hdtrack/core/video.h"
 #include "hdtrack/render/shaded.h"
+#include "hdtrack/render/varied_body.h"
 #include "hdtrack/render/view_camera.h"
 #include "progress.h"
 
@@ -49,7 +50,7 @@ struct SynthArgs {
   double px_per_mm = 0.1;
   double fps = 30, stature_mm = 0, noise = 0, texture = 0.15, mocap_scale = 0, shadow_darkness = 0.5;
   bool shadow = false;
-  std::string clothes = "everyday", floor;
+  std::string clothes = "everyday", floor, body = "cones";
   unsigned seed = 1;
   int frames = 0, skip_frames = 0, antialias = 2;
   // With --view: the camera's height, pitch, roll and field of view (NaN: the placement's).
@@ -279,6 +280,19 @@ void TurnToWalkAlongX(PoseSequence& poses) {
   for (Pose& pose : poses) pose = (turn * (pose.colwise() - pivot)).colwise() + pivot;
 }
 
+// `--body varied`: a person the tracker's cones cannot reproduce, the build drawn by the seed
+// (render/varied_body.h); the build is logged, so a figure can say whom it measured.
+void DressVariedBody(unsigned seed, double stature, render::Clothes clothes, render::ShadingOptions& shading) {
+  const render::PersonBuild build = render::DrawPersonBuild(seed);
+  const bool outfit = clothes == render::Clothes::Everyday || clothes == render::Clothes::Dark;
+  shading.colours = render::DressForBuild(shading.colours, build, outfit);
+  shading.hair_colour = outfit ? render::HairColour(seed) : shading.colours[render::kHeadPiece];
+  shading.surface = [build, stature](const Pose& pose, render::BodyMesh& mesh) {
+    render::TessellateVariedBody(pose, stature, build, 48, mesh);
+  };
+  LogInfo("body: varied (seed " + std::to_string(seed) + "): " + render::DescribeBuild(build));
+}
+
 int RunSynth(const SynthArgs& args) {
   MocapOptions mocap_options;
   mocap_options.mm_per_unit = args.mocap_scale;
@@ -350,9 +364,12 @@ int RunSynth(const SynthArgs& args) {
   shading.texture = args.texture;
   shading.texture_seed = args.seed;
   shading.supersampling = args.antialias;
-  shading.colours = render::ClothesColours(ParseClothes(args.clothes), args.seed);
+  const render::Clothes clothes = ParseClothes(args.clothes);
+  shading.colours = render::ClothesColours(clothes, args.seed);
   render::BodyShape shape;
   shape.stature_mm = stature;
+  if (args.body == "varied") DressVariedBody(args.seed, stature, clothes, shading);
+  else if (args.body != "cones") throw Error("--body '" + args.body + "': expected cones or varied");
   render::ShadedRenderer renderer(camera, shape, shading);
   if (!args.floor.empty() && !args.background.empty())
     throw Error("--floor sets the procedural background's floor: it cannot be used with --background");
@@ -429,7 +446,7 @@ int RunSynth(const SynthArgs& args) {
 Command RegisterSynth(CLI::App& app) {
   auto args = std::make_shared<SynthArgs>();
   CLI::App* cli = app.add_subcommand(
-      "synth", "Render a shaded cone-and-sphere figure driven by a BVH walk over a background: video, truth CSV, "
+      "synth", "Render a shaded figure (cones and sphere, or --body varied) driven by a BVH walk over a background: video, truth CSV, "
                "2D landmarks, masks, camera and clean background (the test-data generator)");
   cli->add_option("--mocap", args->mocap, "BVH walk (CMU, Bandai Namco, Mixamo, LAFAN1 or --mapping)")
       ->required()
@@ -472,6 +489,12 @@ Command RegisterSynth(CLI::App& app) {
                   "left blue, right red), symmetric (part colours, left and right limbs alike) or plain (one colour)")
       ->capture_default_str()
       ->check(CLI::IsMember({"everyday", "dark", "parts", "symmetric", "plain"}));
+  cli->add_option("--body", args->body,
+                  "The figure's body: cones (the tracker's own cones and sphere) or varied (smooth superquadric "
+                  "limbs and trunk, hands, shoes, hair, wide trousers or a skirt, a build drawn by --seed: a "
+                  "person the tracker's model does not have; the joints are the same)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"cones", "varied"}));
   cli->add_option("--floor", args->floor,
                   "Procedural floor: dark or light grey with a fine grain (default: today's blue-grey floor)")
       ->check(CLI::IsMember({"dark", "light"}));
@@ -482,7 +505,7 @@ Command RegisterSynth(CLI::App& app) {
   cli->add_option("--antialias", args->antialias, "Supersampling per pixel side (1 = no anti-aliasing)")
       ->capture_default_str()
       ->check(CLI::Range(1, 4));
-  cli->add_option("--seed", args->seed, "Seed of the background, texture and noise")->capture_default_str();
+  cli->add_option("--seed", args->seed, "Seed of the background, outfit, texture, noise and the varied body's build")->capture_default_str();
   cli->add_option("--out", args->out, "Output video (.mp4; .avi for MJPG)")->required();
   cli->add_option("--truth", args->truth, "Truth CSV (SPEC section 4 columns)")->required();
   cli->add_option("--landmarks2d", args->landmarks2d, "2D landmarks CSV (pixels)");

@@ -1,4 +1,4 @@
-# render: cone-and-sphere body, exact projected outlines, OSMesa silhouettes and
+# render: cone-and-sphere body, the varied body of synthetic video, exact projected outlines, OSMesa silhouettes and
 # scoring, shaded frames and overlays.
 add_library(hdtrack_render
   src/body_model.cpp
@@ -12,6 +12,7 @@ add_library(hdtrack_render
   src/palette.cpp
   src/overlay.cpp
   src/view_camera.cpp
+  src/varied_body.cpp
 )
 hdtrack_public_library(hdtrack_render render)
 target_link_libraries(hdtrack_render PUBLIC hdtrack_core PRIVATE PkgConfig::OSMESA Threads::Threads)

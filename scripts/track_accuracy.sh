@@ -11,7 +11,10 @@
 # with the stature estimated (no --stature-mm), --levels all and root, each SEED.
 #   bash scripts/track_accuracy.sh [OUT_DIR]        (after a release build)
 # Environment: FRAMES (60), START (10), PARTICLES (250), NOISE (2), SEEDS ("1"), VIEWS
-# ("side oblique:45 oblique:20"), CLOTHES ("everyday"), BODIES ("cones"), LEVELS ("all root"),
+# ("side oblique:45 oblique:20"), CLOTHES ("everyday"), BODIES ("cones"; "cones varied" for
+# both: `synth --body varied` draws a person unlike the tracker's cones, the build logged in
+# synth.log), SYNTH_SEED (1: synth's --seed, which draws the outfit, the background and the
+# varied build; "walk": 1, 2, 3, ... for the walks in turn, a different person each), LEVELS ("all root"),
 # SUBJECTS (CMU files, default all), HELD_STYLES ("angry old proud tired"), TRACK_ARGS,
 # TRAIN_ARGS (more `train` options), SYNTH_ARGS (more `synth` options). Models are trained once
 # per OUT_DIR and fold: use a new OUT_DIR when TRAIN_ARGS change.
@@ -28,6 +31,8 @@ seeds=${SEEDS:-1}
 views=${VIEWS:-side oblique:45 oblique:20}
 clothes_list=${CLOTHES:-everyday}
 bodies_list=${BODIES:-cones}
+synth_seed=${SYNTH_SEED:-1}
+walk_number=0
 levels_list=${LEVELS:-all root}
 held_styles=${HELD_STYLES:-angry old proud tired}
 read -r -a track_args <<< "${TRACK_ARGS:-}"
@@ -77,15 +82,17 @@ summarise() {
 test_walk() {
   local walk=$1 model=$2 group=$3 name dir view clothes body levels seed line
   name=$(basename "$walk" .bvh)
+  walk_number=$((walk_number + 1))
+  local seed_of_walk=$synth_seed
+  [ "$synth_seed" = walk ] && seed_of_walk=$walk_number
   for body in $bodies_list; do
   for clothes in $clothes_list; do
   for view in $views; do
     dir=$out/$name/$body-$clothes-${view/:/}
     mkdir -p "$dir"
-    local body_args=()
-    [ "$body" != cones ] && body_args=(--body "$body")
-    "$bin" -q synth --mocap "$walk" --view "$view" --size 640x480 --skip-frames "$start" --frames "$frames" \
-      --noise "$noise" --clothes "$clothes" "${body_args[@]}" --out "$dir/video.mp4" --truth "$dir/truth.csv" \
+    "$bin" synth --mocap "$walk" --view "$view" --size 640x480 --skip-frames "$start" --frames "$frames" \
+      --noise "$noise" --clothes "$clothes" --body "$body" --seed "$seed_of_walk" \
+      --out "$dir/video.mp4" --truth "$dir/truth.csv" \
       --camera-out "$dir/camera.yml" --background-out "$dir/background.png" "${synth_args[@]}" 2> "$dir/synth.log" ||
       { echo "skip $name $view: $(tail -1 "$dir/synth.log")" >&2; rm -rf "$dir"; continue; }
     for levels in $levels_list; do
@@ -125,6 +132,9 @@ report() {
      if ($8 > worst[key]) {worst[key] = $8; which[key] = $2}}
     END {for (k in n) printf "%-34s %5d %9.1f %10.1f %14.1f %9.2f %8.1f  %s %.1f\n", k, n[k], t[k]/n[k], a[k]/n[k], p[k]/n[k], pc[k]/n[k], 100*sw[k]/fr[k], which[k], worst[k]}' "$results" | sort
 }
+for log in "$out"/*/varied-*/synth.log; do
+  [ -f "$log" ] && echo "$(basename "$(dirname "$(dirname "$log")")"): $(grep -o 'body: varied.*' "$log")"
+done | sort -u
 report "by observation and levels" 3
 report "by group and levels" 1
 awk '{key = $4; n[key]++; p[key] += $8; a[key] += $7} END {for (k in n) printf "overall levels %-5s %4d runs: pelvis-aligned %.1f mm, absolute %.1f mm\n", k, n[k], p[k]/n[k], a[k]/n[k]}' "$results"

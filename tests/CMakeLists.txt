@@ -39,6 +39,7 @@ hdtrack_add_test_suite(test_render
   test_render_silhouette.cpp
   test_render_shaded.cpp
   test_render_workers.cpp
+  test_varied_body.cpp
 )
 target_link_libraries(test_render PRIVATE hdtrack_render)
 # test_render_workers.cpp drives the scorer's private worker processes directly.

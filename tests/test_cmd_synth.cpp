@@ -4,8 +4,10 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
 #include <sstream>
 
 #include "hdtrack/core/camera.h"
@@ -13,6 +15,7 @@
 #include "hdtrack/core/track_csv.h"
 #include "hdtrack/core/video.h"
 #include "hdtrack/render/silhouette.h"
+#include "hdtrack/render/varied_body.h"
 #include "test_support.h"
 #include "walking_bvh.h"
 
@@ -296,6 +299,57 @@ TEST(SynthCommand, DefaultClothesAreAlikeLeftAndRightAndTheSeedDrawsTheOutfit) {
   EXPECT_GT(std::max(ChromaticityDistance(seed1[0], seed2[0]), ChromaticityDistance(seed1[2], seed2[2])), 0.05);
 }
 
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The varied body changes the surface only: the truth (joints) is the same file, the masks
+// differ by more than an outline's pixels, and the log names the build drawn.
+TEST(SynthCommand, TheVariedBodyKeepsTheJointsAndChangesTheFigure) {
+  test::TempDir dir;
+  const std::string bvh = WriteWalkingBvh(dir, 6);
+  std::map<std::string, std::string> logs;
+  for (const std::string body : {"cones", "varied"}) {
+    const std::string run = dir / body;
+    fs::create_directories(run);
+    ASSERT_EQ(test::RunHdtrack("synth --mocap " + bvh + " --out " + run + "/video.mp4 --truth " + run +
+                                   "/truth.csv --view side --size 320x240 --masks " + run + "/masks --body " + body,
+                               run + "/log.txt"),
+              0);
+    logs[body] = ReadText(run + "/log.txt");
+  }
+  EXPECT_EQ(ReadText(dir / "cones/truth.csv"), ReadText(dir / "varied/truth.csv"));
+  EXPECT_NE(logs["varied"].find("body: varied (seed 1): girth"), std::string::npos) << logs["varied"];
+  EXPECT_EQ(logs["cones"].find("body: varied"), std::string::npos);
+  for (const char* name : {"000000.png", "000005.png"}) {
+    const cv::Mat cones = ReadPng(dir.path() / "cones/masks" / name), varied = ReadPng(dir.path() / "varied/masks" / name);
+    const double iou = static_cast<double>(cv::countNonZero(cones & varied)) / cv::countNonZero(cones | varied);
+    EXPECT_GT(iou, 0.5) << name;
+    EXPECT_LT(iou, 0.85) << name;
+  }
+}
+
+// Everyday clothes on the varied body: still left and right alike, for builds with
+// trousers and with a skirt.
+TEST(SynthCommand, EverydayClothesOnTheVariedBodyAreAlikeLeftAndRight) {
+  test::TempDir dir;
+  const std::string bvh = WriteWalkingBvh(dir, 4);
+  std::set<bool> skirts_tried;
+  for (unsigned seed = 1; seed <= 8 && skirts_tried.size() < 2; ++seed) {
+    if (!skirts_tried.insert(render::DrawPersonBuild(seed).legwear == render::LegWear::Skirt).second) continue;
+    const std::vector<LimbColour> colours =
+        RenderedLimbColours(bvh, dir, "v" + std::to_string(seed), "--body varied --seed " + std::to_string(seed));
+    for (int limb = 0; limb < 3; ++limb) {
+      EXPECT_GT(colours[limb].brightness, 10) << "seed " << seed << " limb " << limb << " not drawn at its bone";
+      EXPECT_LT(ChromaticityDistance(colours[limb], colours[limb + 3]), 0.02) << "seed " << seed << " limb " << limb;
+    }
+  }
+  EXPECT_EQ(skirts_tried.size(), 2u) << "the first 8 seeds' builds are all skirts or none";
+}
+
 TEST(SynthCommand, BadArgumentsAreErrors) {
   test::TempDir dir;
   const std::string bvh = WriteWalkingBvh(dir, 5);
@@ -303,6 +357,7 @@ TEST(SynthCommand, BadArgumentsAreErrors) {
   EXPECT_NE(test::RunHdtrack(SynthCommand(bvh, dir, "--size 640by480"), dir / "b.txt"), 0);
   EXPECT_NE(test::RunHdtrack(SynthCommand(bvh, dir, "--background not-a-colour"), dir / "c.txt"), 0);
   EXPECT_NE(test::RunHdtrack(SynthCommand(bvh, dir, "--clothes pyjamas"), dir / "e.txt"), 0);
+  EXPECT_NE(test::RunHdtrack(SynthCommand(bvh, dir, "--body blob"), dir / "f.txt"), 0);
   std::ofstream(dir / "broken.bvh") << "HIERARCHY\nROOT Hips\n{\n";
   EXPECT_NE(test::RunHdtrack(SynthCommand(dir / "broken.bvh", dir, ""), dir / "d.txt"), 0);
   std::ifstream log(dir / "c.txt");

@@ -1,6 +1,7 @@
 #include "hdtrack/render/mesh.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -16,6 +17,16 @@ void AddVertex(BodyMesh& mesh, const Eigen::Vector3d& p, const Eigen::Vector3d& 
 
 void AddQuad(BodyMesh& mesh, uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
   mesh.indices.insert(mesh.indices.end(), {a, b, c, a, c, d});
+}
+
+// The quads between consecutive latitudes of a (latitudes + 1) x (around + 1) vertex grid.
+void AddLatitudeQuads(BodyMesh& mesh, uint32_t first, int latitudes, int around) {
+  const uint32_t row = around + 1;
+  for (int i = 0; i < latitudes; ++i)
+    for (int k = 0; k < around; ++k) {
+      const uint32_t p = first + i * row + k;
+      AddQuad(mesh, p, p + row, p + row + 1, p + 1);
+    }
 }
 
 }  // namespace
@@ -73,12 +84,44 @@ void TessellateSphere(const Sphere& sphere, int piece, int around, BodyMesh& mes
       AddVertex(mesh, sphere.centre + sphere.radius * n, n, sphere.radius * n, piece);
     }
   }
-  const uint32_t row = around + 1;
-  for (int i = 0; i < latitudes; ++i)
-    for (int k = 0; k < around; ++k) {
-      const uint32_t p = first + i * row + k;
-      AddQuad(mesh, p, p + row, p + row + 1, p + 1);
+  AddLatitudeQuads(mesh, first, latitudes, around);
+}
+
+namespace {
+
+double SignedPower(double value, double exponent) { return std::copysign(std::pow(std::abs(value), exponent), value); }
+
+// Point in the superquadric's own frame at latitude eta in [-pi/2, pi/2] and longitude omega.
+Eigen::Vector3d SuperquadricPoint(const Superquadric& q, double eta, double omega) {
+  const double along = SignedPower(std::sin(eta), q.end_exponent);
+  const double across = std::pow(std::max(0.0, std::cos(eta)), q.end_exponent);
+  const Eigen::Vector2d section = 0.5 * (1 - along) * q.bottom + 0.5 * (1 + along) * q.top;
+  return {section.x() * across * SignedPower(std::cos(omega), q.section_exponent),
+          section.y() * across * SignedPower(std::sin(omega), q.section_exponent), q.half_length * along};
+}
+
+}  // namespace
+
+void TessellateSuperquadric(const Superquadric& q, int piece, int around, BodyMesh& mesh) {
+  const int latitudes = std::max(2, around / 2);
+  const uint32_t first = static_cast<uint32_t>(mesh.vertices.size());
+  constexpr double kStep = 1e-4;  // radians, for the tangents
+  for (int i = 0; i <= latitudes; ++i) {
+    const double eta = std::numbers::pi * (static_cast<double>(i) / latitudes - 0.5);
+    for (int k = 0; k <= around; ++k) {
+      const double omega = kTwoPi * k / around;
+      const Eigen::Vector3d local = SuperquadricPoint(q, eta, omega);
+      Eigen::Vector3d normal = Eigen::Vector3d::UnitZ() * (i < latitudes / 2 ? -1.0 : 1.0);  // the poles
+      if (i > 0 && i < latitudes) {
+        const Eigen::Vector3d d_omega = SuperquadricPoint(q, eta, omega + kStep) - SuperquadricPoint(q, eta, omega - kStep);
+        const Eigen::Vector3d d_eta = SuperquadricPoint(q, eta + kStep, omega) - SuperquadricPoint(q, eta - kStep, omega);
+        const Eigen::Vector3d n = d_omega.cross(d_eta);  // outward for this parametrisation
+        if (n.norm() > 1e-12) normal = n;
+      }
+      AddVertex(mesh, q.centre + q.axes * local, q.axes * normal, local, piece);
     }
+  }
+  AddLatitudeQuads(mesh, first, latitudes, around);
 }
 
 void TessellateBody(const BodyGeometry& body, int around, int rings, BodyMesh& mesh) {

@@ -50,7 +50,7 @@ in vec3 world_normal;
 in vec3 texture_point;
 flat in int piece_index;
 uniform vec3 light;
-uniform vec3 colours[18];
+uniform vec3 colours[19];  // kNumMeshPieces
 uniform float ambient;
 uniform float texture_amount;
 uniform uint seed;
@@ -89,6 +89,7 @@ void main() { coverage = 1.0; }
 
 constexpr double kNearMm = 10, kFarMm = 1e6;
 
+static_assert(kNumMeshPieces == 19, "the fragment shader's colours[] holds kNumMeshPieces colours");
 static_assert(sizeof(MeshVertex) == 40, "MeshVertex must be tightly packed for the vertex buffer");
 
 // Default light: from above, from behind the camera and from its right.
@@ -214,14 +215,14 @@ struct ShadedRenderer::Impl {
                 static_cast<float>(light.z()));
     glUniform1i(glGetUniformLocation(program, "flatten"), program == shadow_program);
     if (program != shaded_program) return;
-    std::array<float, 3 * (kNumCones + 1)> colours{};
-    for (int piece = 0; piece <= kNumCones; ++piece) {
-      const cv::Vec3b bgr = options.colours[piece];
+    std::array<float, 3 * kNumMeshPieces> colours{};
+    for (int piece = 0; piece < kNumMeshPieces; ++piece) {
+      const cv::Vec3b bgr = piece == kHairPiece ? options.hair_colour : options.colours[piece];
       colours[3 * piece + 0] = bgr[2] / 255.0f;
       colours[3 * piece + 1] = bgr[1] / 255.0f;
       colours[3 * piece + 2] = bgr[0] / 255.0f;
     }
-    glUniform3fv(glGetUniformLocation(program, "colours"), kNumCones + 1, colours.data());
+    glUniform3fv(glGetUniformLocation(program, "colours"), kNumMeshPieces, colours.data());
     glUniform1f(glGetUniformLocation(program, "ambient"), static_cast<float>(options.ambient));
     glUniform1f(glGetUniformLocation(program, "texture_amount"), static_cast<float>(options.texture));
     glUniform1ui(glGetUniformLocation(program, "seed"), options.texture_seed);
@@ -229,9 +230,13 @@ struct ShadedRenderer::Impl {
 
   void Draw(const Pose& pose) {
     context.MakeCurrent();
-    BuildBody(pose, shape, body);
     mesh.Clear();
-    TessellateBody(body, options.around, options.rings, mesh);
+    if (options.surface) {
+      options.surface(pose, mesh);
+    } else {
+      BuildBody(pose, shape, body);
+      TessellateBody(body, options.around, options.rings, mesh);
+    }
     glBindVertexArray(vao);
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.vertices.size() * sizeof(MeshVertex)),

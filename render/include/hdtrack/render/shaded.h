@@ -1,5 +1,5 @@
 #pragma once
-// Shaded frames of the cone-and-sphere figure for synthetic video (`hdtrack synth`),
+// Shaded frames of the cone-and-sphere figure (or another surface) for synthetic video (`hdtrack synth`),
 // rendered off-screen by OSMesa from triangle meshes (mesh.h) with a depth buffer.
 //
 //  - Colour: one colour per piece (palette.h), Lambert lighting from one directional
@@ -18,6 +18,7 @@
 //    a supersampled pixel (1/8 pixel at the default 2x2) of its exact position.
 //    (Bilinear resampling was tried: it rounds thin limbs' ends and lost ~3 % of the area.)
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
 
@@ -29,6 +30,10 @@ namespace hdtrack::render {
 
 struct ShadingOptions {
   PieceColours colours = PieceColoursOfParts(DefaultPartColours());
+  cv::Vec3b hair_colour{30, 40, 60};  // BGR: the varied body's hair (kHairPiece)
+  // The surface drawn for a pose: empty = the cone-and-sphere figure of the renderer's
+  // BodyShape (the tracker's own); else this mesh, e.g. the varied body (varied_body.h).
+  std::function<void(const Pose&, BodyMesh&)> surface;
   // World direction towards the light; zero = the default rule: from above (0.8),
   // from behind the camera (0.5) and from its right (0.35), normalised.
   Eigen::Vector3d light_direction = Eigen::Vector3d::Zero();
