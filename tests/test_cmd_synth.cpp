@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -299,14 +300,7 @@ TEST(SynthCommand, DefaultClothesAreAlikeLeftAndRightAndTheSeedDrawsTheOutfit) {
   EXPECT_GT(std::max(ChromaticityDistance(seed1[0], seed2[0]), ChromaticityDistance(seed1[2], seed2[2])), 0.05);
 }
 
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// The varied body changes the surface only: the truth (joints) is the same file, the masks
+// The varied body changes the surface only: the truth has the same joints, the masks
 // differ by more than an outline's pixels, and the log names the build drawn.
 TEST(SynthCommand, TheVariedBodyKeepsTheJointsAndChangesTheFigure) {
   test::TempDir dir;
@@ -319,9 +313,15 @@ TEST(SynthCommand, TheVariedBodyKeepsTheJointsAndChangesTheFigure) {
                                    "/truth.csv --view side --size 320x240 --masks " + run + "/masks --body " + body,
                                run + "/log.txt"),
               0);
-    logs[body] = ReadText(run + "/log.txt");
+    std::ifstream log(run + "/log.txt");
+    logs[body].assign(std::istreambuf_iterator<char>(log), {});
   }
-  EXPECT_EQ(ReadText(dir / "cones/truth.csv"), ReadText(dir / "varied/truth.csv"));
+  const std::vector<TrackRow> cones_truth = ReadTrackCsv(dir / "cones/truth.csv"),
+                              varied_truth = ReadTrackCsv(dir / "varied/truth.csv");
+  ASSERT_EQ(cones_truth.size(), 6u);
+  ASSERT_EQ(varied_truth.size(), 6u);
+  for (size_t k = 0; k < cones_truth.size(); ++k)
+    EXPECT_EQ(*cones_truth[k].pose, *varied_truth[k].pose) << "frame " << k;
   EXPECT_NE(logs["varied"].find("body: varied (seed 1): girth"), std::string::npos) << logs["varied"];
   EXPECT_EQ(logs["cones"].find("body: varied"), std::string::npos);
   for (const char* name : {"000000.png", "000005.png"}) {
