@@ -2,6 +2,7 @@
 // cones cannot reproduce, a build per seed, within human ranges.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <set>
 
 #include "hdtrack/core/gait.h"
@@ -87,6 +88,27 @@ Breadths MeasureBreadths(const PersonBuild& build) {
     b.bottom = std::min(b.bottom, v.position.z() / kStature);
   }
   return b;
+}
+
+// With both exponents 1 and equal ends a superquadric is an ellipsoid: every vertex on it,
+// every normal outward and along the ellipsoid's gradient.
+TEST(Superquadric, WithUnitExponentsIsAnEllipsoid) {
+  Superquadric q;
+  q.centre = {100, -50, 900};
+  q.axes = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  q.half_length = 120;
+  q.bottom = q.top = {40, 25};
+  BodyMesh mesh;
+  TessellateSuperquadric(q, 3, 24, mesh);
+  ASSERT_EQ(mesh.vertices.size(), 25u * 13u);
+  const Eigen::Vector3d half(40, 25, 120);
+  for (const MeshVertex& v : mesh.vertices) {
+    const Eigen::Vector3d local = q.axes.transpose() * (v.position.cast<double>() - q.centre);
+    EXPECT_NEAR(local.cwiseQuotient(half).squaredNorm(), 1.0, 1e-4);
+    const Eigen::Vector3d gradient = q.axes * local.cwiseQuotient(half.cwiseProduct(half));
+    EXPECT_GT(gradient.normalized().dot(v.normal.cast<double>()), 0.999);
+    EXPECT_EQ(v.piece, 3);
+  }
 }
 
 TEST(VariedBody, ItsSilhouetteDiffersFromTheConesForTheSamePoseAndCamera) {

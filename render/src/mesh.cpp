@@ -29,6 +29,17 @@ void AddLatitudeQuads(BodyMesh& mesh, uint32_t first, int latitudes, int around)
     }
 }
 
+double SignedPower(double value, double exponent) { return std::copysign(std::pow(std::abs(value), exponent), value); }
+
+// Point in the superquadric's own frame at latitude eta in [-pi/2, pi/2] and longitude omega.
+Eigen::Vector3d SuperquadricPoint(const Superquadric& q, double eta, double omega) {
+  const double along = SignedPower(std::sin(eta), q.end_exponent);
+  const double across = std::pow(std::max(0.0, std::cos(eta)), q.end_exponent);
+  const Eigen::Vector2d section = 0.5 * (1 - along) * q.bottom + 0.5 * (1 + along) * q.top;
+  return {section.x() * across * SignedPower(std::cos(omega), q.section_exponent),
+          section.y() * across * SignedPower(std::sin(omega), q.section_exponent), q.half_length * along};
+}
+
 }  // namespace
 
 void TessellateCone(const Cone& cone, int piece, int around, int rings, BodyMesh& mesh) {
@@ -86,21 +97,6 @@ void TessellateSphere(const Sphere& sphere, int piece, int around, BodyMesh& mes
   }
   AddLatitudeQuads(mesh, first, latitudes, around);
 }
-
-namespace {
-
-double SignedPower(double value, double exponent) { return std::copysign(std::pow(std::abs(value), exponent), value); }
-
-// Point in the superquadric's own frame at latitude eta in [-pi/2, pi/2] and longitude omega.
-Eigen::Vector3d SuperquadricPoint(const Superquadric& q, double eta, double omega) {
-  const double along = SignedPower(std::sin(eta), q.end_exponent);
-  const double across = std::pow(std::max(0.0, std::cos(eta)), q.end_exponent);
-  const Eigen::Vector2d section = 0.5 * (1 - along) * q.bottom + 0.5 * (1 + along) * q.top;
-  return {section.x() * across * SignedPower(std::cos(omega), q.section_exponent),
-          section.y() * across * SignedPower(std::sin(omega), q.section_exponent), q.half_length * along};
-}
-
-}  // namespace
 
 void TessellateSuperquadric(const Superquadric& q, int piece, int around, BodyMesh& mesh) {
   const int latitudes = std::max(2, around / 2);

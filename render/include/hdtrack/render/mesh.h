@@ -1,6 +1,7 @@
 #pragma once
 // Triangle meshes of the cone-and-sphere body: for shaded video frames and for the
-// finely tessellated reference that the flat scoring outlines are tested against.
+// finely tessellated reference that the flat scoring outlines are tested against; and the
+// superquadrics of synth's varied body (varied_body.h).
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
