@@ -63,6 +63,19 @@ BodyFrame FrameOf(const Pose& pose) {
   return f;
 }
 
+struct WidthDepth {
+  double width, depth;  // half extents, fractions of stature
+};
+// The legs' sections at the hip, the knee (thigh and shank ends) and the ankle, and how far
+// the shank reaches past the ankle and how round its ends are.
+struct LegSections {
+  WidthDepth hip, knee_thigh, knee_shank, ankle;
+  double past_ankle, shank_end_exponent;
+};
+// Fitted trousers or bare legs; wide trouser legs hang as tubes down over the shoes' tops.
+constexpr LegSections kFittedLegs{{0.056, 0.058}, {0.036, 0.038}, {0.036, 0.040}, {0.022, 0.024}, 0.012, 0.55};
+constexpr LegSections kWideTrouserLegs{{0.064, 0.066}, {0.052, 0.054}, {0.052, 0.054}, {0.05, 0.052}, 0.03, 0.35};
+
 class VariedBodyBuilder {
  public:
   VariedBodyBuilder(const Pose& pose, double stature_mm, const PersonBuild& build, int around, BodyMesh& mesh)
@@ -82,21 +95,21 @@ class VariedBodyBuilder {
  private:
   Eigen::Vector3d At(Joint j) const { return pose_.col(J(j)); }
   Eigen::Vector2d Section(double width, double depth, double scale) const { return {width * s_ * scale, depth * s_ * scale}; }
+  Eigen::Vector2d Section(const WidthDepth& section, double scale) const {
+    return Section(section.width, section.depth, scale);
+  }
   void Add(const Superquadric& q, BodyPiece piece) { TessellateSuperquadric(q, static_cast<int>(piece), around_, mesh_); }
   void Add(const Superquadric& q, int piece) { TessellateSuperquadric(q, piece, around_, mesh_); }
   double HipHalfWidth() const { return 0.5 * (At(Joint::LHip) - At(Joint::RHip)).norm() + 0.045 * s_ * b_.girth * b_.hips; }
 
   void Legs(Joint hip, Joint knee, Joint ankle, Joint toe, BodyPiece thigh, BodyPiece shank, BodyPiece foot) {
     const double g = b_.girth;
-    const bool wide = b_.legwear == LegWear::WideTrousers;
+    const LegSections& legs = b_.legwear == LegWear::WideTrousers ? kWideTrouserLegs : kFittedLegs;
     const Eigen::Vector3d& side = frame_.left;
-    Add(Segment(At(hip), At(knee), side, 0.035 * s_, 0.03 * s_, Section(wide ? 0.064 : 0.056, wide ? 0.066 : 0.058, g),
-                Section(wide ? 0.052 : 0.036, wide ? 0.054 : 0.038, g), 0.5, 1),
+    Add(Segment(At(hip), At(knee), side, 0.035 * s_, 0.03 * s_, Section(legs.hip, g), Section(legs.knee_thigh, g), 0.5, 1),
         thigh);
-    // Wide trouser legs hang as tubes down over the shoes' tops.
-    Add(Segment(At(knee), At(ankle), side, 0.025 * s_, (wide ? 0.03 : 0.012) * s_,
-                Section(wide ? 0.052 : 0.036, wide ? 0.054 : 0.040, g), Section(wide ? 0.05 : 0.022, wide ? 0.052 : 0.024, g),
-                wide ? 0.35 : 0.55, 1),
+    Add(Segment(At(knee), At(ankle), side, 0.025 * s_, legs.past_ankle * s_, Section(legs.knee_shank, g),
+                Section(legs.ankle, g), legs.shank_end_exponent, 1),
         shank);
     Shoe(At(ankle), At(toe), At(knee), foot);
   }
