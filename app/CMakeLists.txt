@@ -1,4 +1,7 @@
-# The hdtrack binary: app/ only wires the libraries; one file per subcommand.
+# The tracking pipeline library (hdtrack::pipeline), then the hdtrack binary: app/ only wires
+# the libraries; one file per subcommand.
+add_subdirectory(pipeline)
+
 add_executable(hdtrack
   main.cpp
   progress.cpp
@@ -16,6 +19,6 @@ add_executable(hdtrack
   cmd_calibrate.cpp
   cmd_demo.cpp
 )
-target_link_libraries(hdtrack PRIVATE hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
+target_link_libraries(hdtrack PRIVATE hdtrack_pipeline hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(hdtrack PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

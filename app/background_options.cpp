@@ -2,6 +2,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/log.h"
 
@@ -52,8 +53,7 @@ seg::Segmenter MakeSegmenterFrom(const BackgroundArgs& args, const std::string& 
   } else {
     cv::Mat mean;
     segmenter.Model().Mean().convertTo(mean, CV_8UC3);
-    if (!cv::imwrite(args.background_out, mean))
-      throw Error(args.background_out + ": cannot write the background image (expected a .png, .jpg, ... path)");
+    WriteImageAtomically(args.background_out, mean);
   }
   LogInfo("background: wrote " + args.background_out);
   return segmenter;

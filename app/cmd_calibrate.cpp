@@ -17,6 +17,7 @@
 #include "background_options.h"
 #include "command.h"
 #include "walk_camera.h"
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/calibration/calibrate.h"
 #include "hdtrack/calibration/point_pairs.h"
 #include "hdtrack/core/error.h"
@@ -158,15 +159,7 @@ nlohmann::json ReportJson(const MethodReport& r, const std::vector<View>& views,
   return j;
 }
 
-void WriteJson(const nlohmann::json& j, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw Error(path + ": cannot write the report");
-    out << j.dump(2) << "\n";
-  }
-  std::filesystem::rename(tmp, path);
-}
+void WriteJson(const nlohmann::json& j, const std::string& path) { WriteFileAtomically(path, j.dump(2) + "\n"); }
 
 // --from-video: the camera from the walking person (no checkerboard).
 int RunFromVideo(const CalibrateOptions& o) {

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "command.h"
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/camera.h"
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/joint_angles.h"
@@ -213,12 +214,7 @@ void WritePlot(const Evaluation& e, const std::string& path) {
   cv::putText(image, "frame " + std::to_string(e.frames.front().frame) + " .. " + std::to_string(e.frames.back().frame),
               {margin_left, height - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
 
-  const fs::path target(path);
-  const fs::path partial = target.parent_path() / ("." + target.stem().string() + ".partial.png");
-  if (!cv::imwrite(partial.string(), image)) throw Error(path + ": cannot write the plot");
-  std::error_code ec;
-  fs::rename(partial, target, ec);
-  if (ec) throw Error(path + ": cannot rename the finished plot: " + ec.message());
+  WriteImageAtomically(path, image);
 }
 
 // Joint angles (core/joint_angles.h): the mean absolute difference per angle.

@@ -17,6 +17,7 @@
 #include "background_options.h"
 #include "interrupt.h"
 #include "command.h"
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/camera.h"
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/log.h"
@@ -45,13 +46,9 @@ std::string FrameName(long frame) {
   return name;
 }
 
-// PNG written under a temporary name, then renamed: a mask at its final name is complete.
+// A mask at its final name is complete (core/atomic_file.h).
 void WriteImage(const fs::path& dir, long frame, const cv::Mat& image) {
-  const fs::path final_path = dir / FrameName(frame);
-  const fs::path partial = dir / ("." + FrameName(frame) + ".partial.png");
-  if (!cv::imwrite(partial.string(), image, {cv::IMWRITE_PNG_COMPRESSION, 1}))
-    throw Error(partial.string() + ": cannot write image");
-  fs::rename(partial, final_path);
+  WriteImageAtomically((dir / FrameName(frame)).string(), image, {cv::IMWRITE_PNG_COMPRESSION, 1});
 }
 
 // Pixel scores of one method over the evaluated frames, cleaned and raw.

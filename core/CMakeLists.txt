@@ -21,10 +21,12 @@ add_library(hdtrack_core
   src/metrics.cpp
   src/landmark_scorer.cpp
   src/tracker.cpp
+  src/tracker_options.cpp
   src/gait.cpp
   src/augment.cpp
   src/body_build.cpp
   src/stature.cpp
+  src/atomic_file.cpp
 )
 hdtrack_public_library(hdtrack_core core)
 target_include_directories(hdtrack_core PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>)  # version.h

@@ -7,4 +7,4 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(hdtrack 0.1 REQUIRED)
 add_executable(track_frames track_frames.cpp)
-target_link_libraries(track_frames PRIVATE hdtrack::core hdtrack::render hdtrack::segmentation)
+target_link_libraries(track_frames PRIVATE hdtrack::pipeline)

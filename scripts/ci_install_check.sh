@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # CI, after scripts/test.sh built build/release: installs hdtrack into a temporary
-# prefix, builds samples/track_frames.cpp against it with find_package(hdtrack), runs
+# prefix, builds samples/track_frames.cpp (the pipeline library's TrackSession) against it
+# with find_package(hdtrack), runs
 # it on the sample clip and checks its rows; builds the Debian packages (cpack -G DEB),
 # checks that apt can install the binary one on this machine and that its hdtrack,
 # unpacked, reports the CMake version and runs `hdtrack demo`.
@@ -14,7 +15,8 @@ fail() { echo "ci_install_check: FAIL: $*" >&2; exit 1; }
 
 echo "== install into $work/prefix"
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
-for f in bin/hdtrack lib/libhdtrack_core.a include/hdtrack/core/tracker.h include/hdtrack/core/version.h \
+for f in bin/hdtrack lib/libhdtrack_core.a lib/libhdtrack_pipeline.a include/hdtrack/core/tracker.h \
+         include/hdtrack/pipeline/track_session.h include/hdtrack/core/version.h \
          lib/cmake/hdtrack/hdtrackConfig.cmake lib/cmake/hdtrack/hdtrackTargets.cmake; do
   [ -e "$work/prefix/$f" ] || fail "not installed: $f"
 done

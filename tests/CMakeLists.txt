@@ -29,6 +29,12 @@ hdtrack_add_test_suite(test_core
 )
 target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
 
+# The tracking pipeline library (app/pipeline) and the options checks.
+hdtrack_add_test_suite(test_pipeline
+  test_pipeline.cpp
+)
+target_link_libraries(test_pipeline PRIVATE hdtrack_pipeline)
+
 hdtrack_add_test_suite(test_calib
   test_calib.cpp
   test_walk_calibration.cpp

@@ -1,5 +1,6 @@
 // BVH export: fits a fixed canonical skeleton to landmark motion and writes it.
 // Conventions and the fitting rules are described in bvh_export.h.
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/bvh_export.h"
 
 #include "hdtrack/core/error.h"
@@ -426,10 +427,8 @@ void WriteBvh(const std::string& path, const Bvh& bvh) {
     for (auto it = children[j].rbegin(); it != children[j].rend(); ++it) stack.push_back(*it);
   }
 
-  const std::string partial = path + ".partial";
+  std::ostringstream out;
   {
-    std::ofstream out(partial, std::ios::binary);
-    if (!out) throw Error(path + ": cannot write BVH file");
     out << "HIERARCHY\n";
     WriteJoint(out, bvh, children, 0, 0);
     out << "MOTION\nFrames: " << bvh.num_frames << "\nFrame Time: " << FormatNumber(bvh.frame_time, 9) << "\n";
@@ -444,15 +443,8 @@ void WriteBvh(const std::string& path, const Bvh& bvh) {
       line += '\n';
       out << line;
     }
-    out.close();
-    if (!out) {
-      std::filesystem::remove(partial);
-      throw Error(path + ": error while writing BVH file");
-    }
   }
-  std::error_code error;
-  std::filesystem::rename(partial, path, error);
-  if (error) throw Error(path + ": cannot rename " + partial + ": " + error.message());
+  WriteFileAtomically(path, out.view());
 }
 
 void WriteBvh(const std::string& path, const PoseSequence& world_poses_mm, double fps, const BvhExportOptions& options) {

@@ -1,3 +1,4 @@
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/camera.h"
 
 #include <cmath>
@@ -335,9 +336,10 @@ Camera LoadCamera(const std::string& path) {
 }
 
 void SaveCamera(const Camera& c, const std::string& path) {
-  const std::string tmp = path + ".tmp";
+  std::string text;
   {
-    cv::FileStorage fs(tmp, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+    // Written to memory (the format given, not taken from the name), then to the file atomically.
+    cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) throw Error(path + ": cannot write camera file");
     fs << "image_width" << c.width << "image_height" << c.height;
     const cv::Matx33d k(c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
@@ -356,10 +358,9 @@ void SaveCamera(const Camera& c, const std::string& path) {
          << "tsai_sx" << ts.sx << "tsai_ncx" << ts.ncx << "tsai_nfx" << ts.nfx << "tsai_dx" << ts.dx
          << "tsai_dy" << ts.dy << "tsai_dpx" << ts.dpx << "tsai_dpy" << ts.dpy;
     }
+    text = fs.releaseAndGetString();
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(path + ": cannot rename temporary camera file: " + ec.message());
+  WriteFileAtomically(path, text);
 }
 
 }  // namespace hdtrack

@@ -1,3 +1,4 @@
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/joint_angles.h"
 
 #include <Eigen/Geometry>
@@ -214,12 +215,7 @@ void WriteGaitAnglesPlot(const std::string& path, const std::vector<GaitAnglesRo
   std::snprintf(axis, sizeof axis, "time %.2f .. %.2f s", rows.front().time_s, rows.back().time_s);
   cv::putText(image, axis, {margin_left, height - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1,
               cv::LINE_AA);
-  const std::filesystem::path target(path);
-  const std::filesystem::path partial = target.parent_path() / ("." + target.stem().string() + ".partial.png");
-  if (!cv::imwrite(partial.string(), image)) throw Error(path + ": cannot write the angle plot");
-  std::error_code ec;
-  std::filesystem::rename(partial, target, ec);
-  if (ec) throw Error(path + ": cannot rename the finished plot: " + ec.message());
+  WriteImageAtomically(path, image);
 }
 
 }  // namespace hdtrack

@@ -27,6 +27,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/hierarchical_model.h"
 
@@ -422,23 +423,7 @@ void SaveModel(const HierarchicalModel& model, const std::string& path) {
   AppendLittleEndian<std::uint32_t>(prefix, kModelFormatVersion);
   AppendLittleEndian<std::uint64_t>(prefix, header_text.size());
 
-  const std::string temporary = path + ".partial-" + std::to_string(::getpid());
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(path + ": cannot write the model (cannot create " + temporary + ")");
-    out << prefix << header_text << payload;
-    out.flush();
-    if (!out) {
-      std::filesystem::remove(temporary);
-      throw Error(path + ": writing the model failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) {
-    std::filesystem::remove(temporary);
-    throw Error(path + ": cannot move the finished model into place: " + ec.message());
-  }
+  WriteFileAtomically(path, prefix + header_text + payload);
 }
 
 HierarchicalModel LoadModel(const std::string& path) { return ModelReader(path).Read(); }

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/error.h"
 
 namespace hdtrack::text {
@@ -53,21 +54,6 @@ inline void AppendFixed(std::string& out, double value, int decimals) {
   out.append(number);
 }
 
-inline void WriteFileReplacing(const std::string& path, std::string_view contents) {
-  const std::string partial = path + ".partial";
-  {
-    std::ofstream out(partial, std::ios::binary);
-    if (!out) throw Error(path + ": cannot write (cannot create " + partial + ")");
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-    out.close();
-    if (!out) {
-      std::filesystem::remove(partial);
-      throw Error(path + ": error while writing");
-    }
-  }
-  std::error_code error;
-  std::filesystem::rename(partial, path, error);
-  if (error) throw Error(path + ": cannot rename " + partial + ": " + error.message());
-}
+inline void WriteFileReplacing(const std::string& path, std::string_view contents) { WriteFileAtomically(path, contents); }
 
 }  // namespace hdtrack::text

@@ -153,8 +153,6 @@ std::string LandmarksCsvHeader() {
   return JoinColumns(names);
 }
 
-std::string PartialPath(const std::string& path) { return path + ".partial"; }
-
 // ---------------------------------------------------------------------------
 // FlushedCsvFile
 
@@ -191,9 +189,7 @@ void FlushedCsvFile::Close() {
   const bool flushed = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!flushed) throw Error(partial_path_ + ": could not be written completely");
-  std::error_code ec;
-  fs::rename(partial_path_, path_, ec);
-  if (ec) throw Error(path_ + ": cannot rename the finished file " + partial_path_ + ": " + ec.message());
+  CommitPartialFile(partial_path_, path_);
 }
 
 // ---------------------------------------------------------------------------

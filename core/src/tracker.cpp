@@ -74,8 +74,7 @@ int SearchCumulative(const Eigen::Ref<const Eigen::VectorXd>& cumulative, int si
 
 Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
     : model_(model), options_(options), rng_(options.seed) {
-  if (options.particles < 2) throw Error("tracker: --particles must be at least 2, got " + std::to_string(options.particles));
-  if (options.part_samples < 1) throw Error("tracker: part samples must be at least 1");
+  options.Check();
   const GaussianMixture& mixture = model.Root().Mixture();
   n_ = options.particles;
   k_ = mixture.Components();

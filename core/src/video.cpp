@@ -1,3 +1,4 @@
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/video.h"
 
 #include <filesystem>
@@ -54,10 +55,8 @@ bool VideoReader::EndedEarly() const {
 
 VideoWriter::VideoWriter(const std::string& path, double fps, cv::Size size) : final_path_(path), size_(size) {
   const fs::path p(path);
-  auto partial_for = [](const fs::path& target) {
-    return (target.parent_path() / ("." + target.stem().string() + ".partial" + target.extension().string())).string();
-  };
-  partial_path_ = partial_for(p);
+  // FFmpeg picks the container by the name's extension: the partial name keeps it.
+  partial_path_ = PartialPathKeepingExtension(path);
   std::string ext = p.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(c));
   if (ext == ".mp4" || ext == ".m4v" || ext == ".mov")
@@ -68,7 +67,7 @@ VideoWriter::VideoWriter(const std::string& path, double fps, cv::Size size) : f
     fs::path avi = p;
     avi.replace_extension(".avi");
     final_path_ = avi.string();
-    partial_path_ = partial_for(avi);
+    partial_path_ = PartialPathKeepingExtension(avi.string());
     writer_.open(partial_path_, cv::CAP_ANY, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, size);
     if (!writer_.isOpened()) throw Error(path + ": cannot write video (neither MP4 nor MJPG AVI)");
     LogWarning(path + ": MP4 cannot be written here; writing MJPG AVI " + final_path_ + " instead");
@@ -91,9 +90,7 @@ void VideoWriter::Close() {
   if (closed_) return;
   closed_ = true;
   writer_.release();
-  std::error_code ec;
-  fs::rename(partial_path_, final_path_, ec);
-  if (ec) throw Error(final_path_ + ": cannot rename the finished video: " + ec.message());
+  CommitPartialFile(partial_path_, final_path_);
 }
 
 }  // namespace hdtrack

@@ -1,3 +1,4 @@
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/segmentation/background_estimate.h"
 
 #include <algorithm>
@@ -230,13 +231,7 @@ BackgroundEstimate EstimateBackground(const std::string& video_path, const Backg
 
 void SaveBackgroundEstimate(const BackgroundEstimate& e, const std::string& image_path) {
   namespace fs = std::filesystem;
-  bool written = false;
-  try {
-    written = cv::imwrite(image_path, e.image);
-  } catch (const cv::Exception& ex) {
-    throw Error(image_path + ": cannot write the background estimate (" + ex.what() + ")");
-  }
-  if (!written) throw Error(image_path + ": cannot write the background estimate (expected a .png, .jpg, ... path)");
+  WriteImageAtomically(image_path, e.image);
   nlohmann::json j;
   j["image"] = fs::path(image_path).filename().string();
   j["width"] = e.image.cols;
@@ -251,9 +246,7 @@ void SaveBackgroundEstimate(const BackgroundEstimate& e, const std::string& imag
   j["trusted"] = e.trusted;
   j["summary"] = e.Summary();
   const fs::path json_path = fs::path(image_path).replace_extension(".json");
-  std::ofstream out(json_path);
-  if (!out) throw Error(json_path.string() + ": cannot write the background estimate's record");
-  out << j.dump(2) << "\n";
+  WriteFileAtomically(json_path.string(), j.dump(2) + "\n");
 }
 
 }  // namespace hdtrack::seg

@@ -28,6 +28,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/skeleton.h"
 
 namespace hdtrack {
@@ -50,10 +51,7 @@ std::string TrackCsvHeader();
 // "frame,pelvis_u,pelvis_v,...,r_wrist_v" (no newline).
 std::string LandmarksCsvHeader();
 
-// The partial name rows are flushed to before Close(): "<path>.partial".
-std::string PartialPath(const std::string& path);
-
-// A CSV written line by line to PartialPath(path), flushed per line, renamed on Close().
+// A CSV written line by line to PartialPath(path) (atomic_file.h), flushed per line, renamed on Close().
 class FlushedCsvFile {
  public:
   FlushedCsvFile(const std::string& path, const std::string& header);

@@ -69,6 +69,7 @@
 #include <deque>
 #include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "hdtrack/core/hierarchical_model.h"
@@ -139,6 +140,11 @@ struct TrackerOptions {
   // Lost / restart.
   double lost_confidence = 0.2;
   int lost_frames_to_restart = 3;
+
+  // False with `why` naming the field and the rule it breaks (why may be null);
+  // tracker_options.cpp. Every field can also be set by name (tracker_option_table.h).
+  bool IsValid(std::string* why) const;
+  void Check() const;  // throws Error with IsValid's reason (the Tracker's constructor calls it)
 };
 
 struct TrackerStepInfo {  // diagnostics

@@ -1,0 +1,11 @@
+# The tracking pipeline as a library (hdtrack::pipeline): a TrackSession takes frames one
+# at a time and returns tracked rows; observers for silhouettes (segmentation + render) and
+# 2D landmarks, and the outputs. `hdtrack track` only binds its options to it.
+add_library(hdtrack_pipeline
+  src/track_session.cpp
+  src/frame_observer.cpp
+  src/track_outputs.cpp
+)
+hdtrack_public_library(hdtrack_pipeline pipeline)
+target_link_libraries(hdtrack_pipeline PUBLIC hdtrack_core hdtrack_segmentation hdtrack_render
+  PRIVATE nlohmann_json::nlohmann_json)

@@ -1,0 +1,207 @@
+#include "hdtrack/pipeline/track_session.h"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+
+#include "hdtrack/core/error.h"
+#include "hdtrack/core/options_check.h"
+
+namespace hdtrack::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+
+}  // namespace
+
+bool ReadAheadOptions::IsValid(std::string* why) const {
+  OptionsCheck check("ReadAheadOptions", why);
+  return check.That(heading_frames >= 2, "heading_frames", "must be >= 2 (a direction needs two positions)",
+                    heading_frames) &&
+         check.That(stature_readings >= 1, "stature_readings", "must be >= 1", stature_readings) &&
+         check.That(max_frames >= 1, "max_frames", "must be >= 1", max_frames) &&
+         check.That(std::isfinite(heading_min_travel_mm) && heading_min_travel_mm >= 0, "heading_min_travel_mm",
+                    "must be finite and >= 0", heading_min_travel_mm);
+}
+
+bool SessionOptions::IsValid(std::string* why) const {
+  OptionsCheck check("SessionOptions", why);
+  if (!tracker.IsValid(why) || !read_ahead.IsValid(why)) return false;
+  return check.That(smooth >= 0 && smooth <= kMaxSmoothLag, "smooth", "must be in [0, kMaxSmoothLag = 10]", smooth) &&
+         check.That(std::isfinite(fps) && fps > 0, "fps", "must be finite and > 0", fps) &&
+         check.That(max_frames >= 0, "max_frames", "must be >= 0 (0 = all)", max_frames);
+}
+
+void SessionOptions::Check() const { CheckOptions(*this); }
+
+// Forwards to the observer's scorer and adds up the time spent in it.
+class TrackSession::TimedScorer : public PoseScorer {
+ public:
+  TimedScorer(PoseScorer& inner, SessionTiming& timing) : inner_(inner), timing_(timing) {}
+  void Score(std::span<const Pose> candidates, std::span<double> costs) override {
+    const auto start = Clock::now();
+    inner_.Score(candidates, costs);
+    timing_.score += Seconds(start);
+    timing_.candidates += static_cast<long>(candidates.size());
+  }
+
+ private:
+  PoseScorer& inner_;
+  SessionTiming& timing_;
+};
+
+TrackSession::TrackSession(const HierarchicalModel& model, std::unique_ptr<FrameObserver> observer,
+                           const SessionOptions& options)
+    : model_(model), observer_(std::move(observer)), options_(options), smoother_(options.smooth) {
+  options_.Check();
+  if (!observer_) throw Error("TrackSession: no observer");
+  if (!observer_->ReadsStature() && !(options_.tracker.stature_mm > 0) && !observer_->Projection().IsParallel())
+    throw Error(options_.source_name + ": landmarks in a perspective view need TrackerOptions::stature_mm (> 0): "
+                "their size alone gives no depth");
+  reading_ahead_ = options_.read_ahead.enabled;
+}
+
+TrackSession::~TrackSession() = default;
+
+void TrackSession::AddOutput(std::unique_ptr<TrackOutput> output) {
+  if (started_) throw Error("TrackSession::AddOutput: tracking has started");
+  outputs_.push_back(std::move(output));
+}
+
+bool TrackSession::WantsFrames() const {
+  if (stopped_ || finished_) return false;
+  return reading_ahead_ || options_.max_frames <= 0 || counts_.frames_in < options_.max_frames;
+}
+
+std::span<const TrackRow> TrackSession::Push(const cv::Mat& image) {
+  FrameInput frame;
+  frame.index = frames_pushed_;
+  frame.time_s = static_cast<double>(frames_pushed_) / options_.fps;
+  frame.image = image;
+  return Push(frame);
+}
+
+std::span<const TrackRow> TrackSession::Push(const FrameInput& frame) {
+  if (finished_) throw Error("TrackSession::Push after Finish");
+  ready_.clear();
+  ++frames_pushed_;
+  if (reading_ahead_) {
+    const double cue_stature =
+        options_.tracker.stature_mm > 0 ? options_.tracker.stature_mm : options_.tracker.default_stature_mm;
+    const auto start = Clock::now();
+    const bool wanted = observer_->ReadAhead(frame, cue_stature, options_.read_ahead.heading_frames,
+                                             observer_->ReadsStature() && options_.tracker.stature_mm <= 0
+                                                 ? options_.read_ahead.stature_readings
+                                                 : 0);
+    timing_.observe += Seconds(start);
+    held_.push_back(frame);
+    held_.back().image = frame.image.clone();
+    if (!wanted || static_cast<long>(held_.size()) >= options_.read_ahead.max_frames) EndReadAhead();
+    return ready_;
+  }
+  if (!started_) Start();
+  Track(frame);
+  return ready_;
+}
+
+// The stature (given, or chosen from the read-ahead's readings) and the heading hint,
+// then the held frames are tracked.
+void TrackSession::EndReadAhead() {
+  reading_ahead_ = false;
+  frames_read_ahead_ = static_cast<long>(held_.size());
+  Start();
+  std::vector<FrameInput> held = std::move(held_);
+  held_.clear();
+  for (const FrameInput& frame : held) Track(frame);
+}
+
+void TrackSession::Start() {
+  started_ = true;
+  TrackerOptions tracker_options = options_.tracker;
+  const ReadAheadCues& cues = observer_->Cues();
+  if (observer_->ReadsStature()) {
+    if (tracker_options.stature_mm > 0) {
+      stature_ = StatureEstimate{};
+      stature_->stature_mm = tracker_options.stature_mm;
+      stature_->source = StatureSource::Given;
+    } else {
+      const Tracker unscaled(model_, tracker_options);  // the model's proportions, for the height ratio
+      stature_ = EstimateStature(cues.apparent_statures_mm, observer_->ApparentHeightPerStature(unscaled),
+                                 tracker_options.default_stature_mm);
+    }
+    tracker_options.stature_mm = stature_->stature_mm;
+  }
+  tracker_ = std::make_unique<Tracker>(model_, tracker_options);
+  const std::deque<Eigen::Vector2d> track(cues.ground_track.begin(), cues.ground_track.end());
+  if (options_.read_ahead.enabled)
+    if (const auto heading = HeadingFromTrack(track, options_.read_ahead.heading_min_travel_mm))
+      tracker_->SetMotionHeadingHint(*heading, cues.heading_exact);
+  observer_->Start(tracker_->StatureMm());
+  scorer_ = std::make_unique<TimedScorer>(observer_->Scorer(), timing_);
+
+  TrackStart start;
+  start.fps = options_.fps;
+  start.stature_mm = stature_ ? stature_->stature_mm : observer_->DrawingStatureMm(*tracker_);
+  start.projection = &observer_->Projection();
+  start.camera = observer_->RenderCamera();
+  for (auto& output : outputs_) output->Begin(start);
+}
+
+void TrackSession::Track(const FrameInput& frame) {
+  if (stopped_ || (options_.max_frames > 0 && counts_.frames_in >= options_.max_frames)) return;
+  if (should_stop_ && should_stop_()) {
+    stopped_ = true;
+    return;
+  }
+  auto start = Clock::now();
+  const FrameObservation observation = observer_->Observe(frame, *tracker_);
+  timing_.observe += Seconds(start);
+
+  start = Clock::now();
+  const TrackerFrame result = tracker_->Step(observation, *scorer_);
+  timing_.track += Seconds(start);
+
+  start = Clock::now();
+  TrackRow row;
+  row.frame = frame.index;
+  row.time_s = frame.time_s;
+  row.status = result.status;
+  row.pose = result.pose;
+  if (result.pose) row.fitness = result.confidence;
+  ++counts_.frames_in;
+  bool draws = false;
+  for (const auto& output : outputs_) draws = draws || output->DrawsFrames();
+  if (draws) pending_images_.push_back(frame.image.clone());
+  if (const auto smoothed = smoother_.Push(row)) Emit(*smoothed);
+  timing_.output += Seconds(start);
+}
+
+void TrackSession::Emit(const TrackRow& row) {
+  ++counts_.rows;
+  counts_.ok += row.status == TrackStatus::Ok;
+  counts_.lost += row.status == TrackStatus::Lost;
+  counts_.no_person += row.status == TrackStatus::NoPerson;
+  cv::Mat image;
+  if (!pending_images_.empty()) {
+    image = pending_images_.front();
+    pending_images_.pop_front();
+  }
+  for (auto& output : outputs_) output->Write(row, image);
+  ready_.push_back(row);
+}
+
+std::span<const TrackRow> TrackSession::Finish() {
+  ready_.clear();
+  if (finished_) return ready_;
+  if (reading_ahead_) EndReadAhead();
+  if (!started_) Start();
+  const auto start = Clock::now();
+  for (const TrackRow& row : smoother_.Flush()) Emit(row);
+  for (auto& output : outputs_) output->Close();
+  timing_.output += Seconds(start);
+  finished_ = true;
+  return ready_;
+}
+
+}  // namespace hdtrack::pipeline
