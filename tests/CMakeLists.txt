@@ -26,6 +26,7 @@ hdtrack_add_test_suite(test_core
   test_gait.cpp
   test_augment.cpp
   test_body_build.cpp
+  test_stats.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
 

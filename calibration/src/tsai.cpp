@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "hdtrack/core/stats.h"
 #include "hdtrack/core/error.h"
 #include "tsai_linear.h"
 #include "tsai_refine.h"
@@ -21,11 +22,6 @@ using detail::kPoseParameters;
 using detail::kSx;
 using detail::TsaiProblem;
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // Xd = dpx (Xf - Cx) / sx, Yd = dpy (Yf - Cy), optionally undistorted: Xu = Xd (1 + kappa1 r^2).
 std::vector<Eigen::Vector2d> SensorCoordinates(const std::vector<PointPair>& points, const TsaiIntrinsics& in,
@@ -123,9 +119,9 @@ TsaiResult CalibrateTsai(const std::vector<View>& views, const TsaiIntrinsics& s
     sxs.push_back(in.sx);
   }
   TsaiIntrinsics shared = start;
-  shared.f_mm = Median(fs);
-  shared.kappa1 = Median(kappas);
-  shared.sx = result.sx_refined ? Median(sxs) : start.sx;
+  shared.f_mm = MidpointMedian(fs);  // the views' shared intrinsics (core/stats.h)
+  shared.kappa1 = MidpointMedian(kappas);
+  shared.sx = result.sx_refined ? MidpointMedian(sxs) : start.sx;
   for (int v = 0; v < num_views; ++v) poses[v].translation.z() *= shared.f_mm / per_view[v].f_mm;
 
   // Stage 3: all parameters but the centre, then all of them, jointly over the views.

@@ -8,6 +8,7 @@
 #include <unsupported/Eigen/NonLinearOptimization>
 #include <unsupported/Eigen/NumericalDiff>
 
+#include "hdtrack/core/stats.h"
 #include "hdtrack/core/error.h"
 #include "lm_functor.h"
 
@@ -30,11 +31,8 @@ Eigen::Matrix3d AttitudeRotation(double pitch, double roll) {
   return r;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+// core/stats.h's median, 0 for no values (the fit's fallbacks expect a number).
+double Median(std::vector<double> v) { return v.empty() ? 0 : hdtrack::Median(std::move(v)); }
 
 // The camera model of the fit: centre (0, 0, h), principal point c, focal f.
 struct FitCamera {

@@ -1,5 +1,6 @@
 // BVH export: fits a fixed canonical skeleton to landmark motion and writes it.
 // Conventions and the fitting rules are described in bvh_export.h.
+#include "hdtrack/core/stats.h"
 #include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/bvh_export.h"
 
@@ -157,12 +158,6 @@ Vector3d EulerZXY(const Matrix3d& r) {
 
 // Value equal to `angle` modulo 360 closest to `previous` (continuous curves in Blender).
 double Unwrap(double angle, double previous) { return angle - 360.0 * std::round((angle - previous) / 360.0); }
-
-double Median(std::vector<double> values) {
-  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), middle, values.end());
-  return *middle;
-}
 
 Vector3d ComponentMedian(const std::vector<Vector3d>& vectors) {
   Vector3d median;

@@ -1,3 +1,4 @@
+#include "hdtrack/core/stats.h"
 #include "hdtrack/core/metrics.h"
 
 #include <algorithm>
@@ -33,13 +34,7 @@ ErrorStats Summarise(const std::vector<double>& values) {
   for (double v : finite) squares += (v - stats.mean) * (v - stats.mean);
   stats.stddev = std::sqrt(squares / finite.size());
   stats.max = *std::max_element(finite.begin(), finite.end());
-  const size_t middle = finite.size() / 2;
-  std::nth_element(finite.begin(), finite.begin() + middle, finite.end());
-  stats.median = finite[middle];
-  if (finite.size() % 2 == 0) {
-    const double below = *std::max_element(finite.begin(), finite.begin() + middle);
-    stats.median = 0.5 * (stats.median + below);
-  }
+  stats.median = MidpointMedian(std::move(finite));
   return stats;
 }
 

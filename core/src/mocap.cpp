@@ -1,5 +1,6 @@
 // Forward kinematics, joint-name mapping, units, world frame, resampling and the
 // body-centred heading-normalised pose frame. Conventions: see mocap.h.
+#include "hdtrack/core/stats.h"
 #include "hdtrack/core/mocap.h"
 
 #include "hdtrack/core/error.h"
@@ -183,13 +184,6 @@ double LowestFootHeight(const std::vector<Pose>& poses, int up_axis) {
   return lowest;
 }
 
-double Median(std::vector<double> values) {
-  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), middle, values.end());
-  return *middle;
-}
-
 // Rough stature in BVH units (Y up), only to choose the unit: the median height of
 // the head landmark above the clip's lowest foot point over its usual share of
 // stature (a Head joint sits at about 1 - 2 x 0.06 = 0.88 of stature).
@@ -204,12 +198,6 @@ double RoughStatureUnits(const RawLandmarks& raw, bool landmarks_at_joints) {
   return Median(std::move(head_heights)) / share;
 }
 
-double Percentile(std::vector<double> values, double fraction) {
-  const auto k = static_cast<std::ptrdiff_t>(fraction * static_cast<double>(values.size() - 1) + 0.5);
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[static_cast<std::size_t>(k)];
-}
-
 double MedianDistance(const PoseSequence& poses, Joint a, Joint b) {
   std::vector<double> lengths;
   lengths.reserve(poses.size());
@@ -217,40 +205,6 @@ double MedianDistance(const PoseSequence& poses, Joint a, Joint b) {
   return Median(std::move(lengths));
 }
 
-// Standing height from the skeleton, independent of the walking style (a stooped
-// "old" or "tired" walk gives the same stature as an upright one):
-//   H = ankle height + shank + thigh + pelvis above the hip joints (0 but when a
-//       mapping file names a pelvis joint)
-//       + pelvis-thorax + thorax-neck + neck-head centre + head radius (r H),
-// with segment lengths as medians over the clip (legs: mean of both sides), the
-// ankle height as the 5th percentile of the lower ankle's height (foot flat), and
-// the head centre = Head joint + c H along the head axis, so
-//   H = (chain + median |head_joint + c H a - neck|) / (1 - r),
-// solved by fixed-point iteration (a contraction with factor c / (1 - r) ~ 0.06).
-// Poses: world mm, feet on the ground, head column = Head joint (or the head
-// centre itself when landmarks_at_joints).
-double StatureMm(const PoseSequence& poses, const std::vector<Eigen::Vector3d>& head_axis, bool landmarks_at_joints) {
-  std::vector<double> ankle_heights, pelvis_above_hips;
-  for (const Pose& p : poses) {
-    ankle_heights.push_back(std::min(p(2, J(Joint::LAnkle)), p(2, J(Joint::RAnkle))));
-    pelvis_above_hips.push_back(p(2, J(Joint::Pelvis)) - 0.5 * (p(2, J(Joint::LHip)) + p(2, J(Joint::RHip))));
-  }
-  const double legs = 0.5 * (MedianDistance(poses, Joint::LAnkle, Joint::LKnee) + MedianDistance(poses, Joint::LKnee, Joint::LHip) +
-                             MedianDistance(poses, Joint::RAnkle, Joint::RKnee) + MedianDistance(poses, Joint::RKnee, Joint::RHip));
-  const double chain = Percentile(ankle_heights, 0.05) + legs + Median(pelvis_above_hips) +
-                       MedianDistance(poses, Joint::Pelvis, Joint::Thorax) + MedianDistance(poses, Joint::Thorax, Joint::Neck);
-  std::vector<double> neck_to_head(poses.size());
-  auto neck_to_head_centre = [&](double stature) {
-    const double shift = landmarks_at_joints ? 0.0 : kHeadCentreFraction * stature;
-    for (std::size_t f = 0; f < poses.size(); ++f)
-      neck_to_head[f] = (poses[f].col(J(Joint::Head)) + shift * head_axis[f] - poses[f].col(J(Joint::Neck))).norm();
-    return Median(neck_to_head);
-  };
-  double stature = (chain + neck_to_head_centre(0.0)) / (1.0 - kHeadRadiusFraction - kHeadCentreFraction);
-  for (int iteration = 0; iteration < (landmarks_at_joints ? 1 : 8); ++iteration)
-    stature = (chain + neck_to_head_centre(stature)) / (1.0 - kHeadRadiusFraction);
-  return stature;
-}
 
 struct Unit { std::string_view name; double mm; };
 constexpr std::array<Unit, 5> kCandidateUnits = {{
@@ -390,6 +344,51 @@ std::string Trim(std::string_view text) {
 }
 
 }  // namespace
+
+// Standing height from the skeleton, independent of the walking style (a stooped
+// "old" or "tired" walk gives the same stature as an upright one):
+//   H = ankle height + shank + thigh + pelvis above the hip joints (0 but when a
+//       mapping file names a pelvis joint)
+//       + pelvis-thorax + thorax-neck + neck-head centre + head radius (r H),
+// with segment lengths as medians over the clip (legs: mean of both sides), the
+// ankle height as the 5th percentile of the lower ankle's height (foot flat; poses
+// not on a floor: the median height above each pose's lowest foot landmark), and
+// the head centre = Head joint + c H along the head axis, so
+//   H = (chain + median |head_joint + c H a - neck|) / (1 - r),
+// solved by fixed-point iteration (a contraction with factor c / (1 - r) ~ 0.06).
+// Poses: world mm, feet on the ground, head column = Head joint (or the head
+// centre itself when landmarks_at_joints).
+double StatureMm(const PoseSequence& poses, const std::vector<Eigen::Vector3d>& head_axis, bool landmarks_at_joints,
+                 StatureGround ground) {
+  std::vector<double> ankle_heights, pelvis_above_hips;
+  for (const Pose& p : poses) {
+    double ground_z = 0;  // StatureGround::Floor
+    if (ground == StatureGround::EachPose)
+      ground_z = std::min({p(2, J(Joint::LAnkle)), p(2, J(Joint::LToe)), p(2, J(Joint::RAnkle)), p(2, J(Joint::RToe))});
+    ankle_heights.push_back(std::min(p(2, J(Joint::LAnkle)), p(2, J(Joint::RAnkle))) - ground_z);
+    pelvis_above_hips.push_back(p(2, J(Joint::Pelvis)) - 0.5 * (p(2, J(Joint::LHip)) + p(2, J(Joint::RHip))));
+  }
+  const double legs = 0.5 * (MedianDistance(poses, Joint::LAnkle, Joint::LKnee) + MedianDistance(poses, Joint::LKnee, Joint::LHip) +
+                             MedianDistance(poses, Joint::RAnkle, Joint::RKnee) + MedianDistance(poses, Joint::RKnee, Joint::RHip));
+  const double ankle_height =
+      ground == StatureGround::Floor ? Quantile(ankle_heights, 0.05) : Median(ankle_heights);
+  const double chain = ankle_height + legs + Median(pelvis_above_hips) +
+                       MedianDistance(poses, Joint::Pelvis, Joint::Thorax) + MedianDistance(poses, Joint::Thorax, Joint::Neck);
+  std::vector<double> neck_to_head(poses.size());
+  auto neck_to_head_centre = [&](double stature) {
+    const double shift = landmarks_at_joints ? 0.0 : kHeadCentreFraction * stature;
+    for (std::size_t f = 0; f < poses.size(); ++f) {
+      const Eigen::Vector3d head = landmarks_at_joints ? Eigen::Vector3d(poses[f].col(J(Joint::Head)))
+                                                       : Eigen::Vector3d(poses[f].col(J(Joint::Head)) + shift * head_axis[f]);
+      neck_to_head[f] = (head - poses[f].col(J(Joint::Neck))).norm();
+    }
+    return Median(neck_to_head);
+  };
+  double stature = (chain + neck_to_head_centre(0.0)) / (1.0 - kHeadRadiusFraction - kHeadCentreFraction);
+  for (int iteration = 0; iteration < (landmarks_at_joints ? 1 : 8); ++iteration)
+    stature = (chain + neck_to_head_centre(stature)) / (1.0 - kHeadRadiusFraction);
+  return stature;
+}
 
 // ---------------------------------------------------------------------------
 

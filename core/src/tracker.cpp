@@ -1,3 +1,4 @@
+#include "hdtrack/core/stats.h"
 #include "hdtrack/core/tracker.h"
 
 #include <algorithm>
@@ -20,34 +21,6 @@ double LowestFootZ(const Pose& pose) {
   return lowest;
 }
 
-double Median(std::vector<double> values) {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
-}
-
-double MedianDistance(const PoseSequence& poses, Joint a, Joint b) {
-  std::vector<double> d;
-  for (const Pose& p : poses) d.push_back((p.col(J(a)) - p.col(J(b))).norm());
-  return Median(d);
-}
-
-// Standing height to the top of the head from the skeleton chain, as mocap.h
-// defines stature: lowest ankle height + shank + thigh + pelvis above the hips +
-// pelvis-thorax + thorax-neck + neck to head centre, plus the head radius.
-double ChainStatureMm(const PoseSequence& poses) {
-  std::vector<double> ankle_heights, pelvis_above_hips;
-  for (const Pose& p : poses) {
-    ankle_heights.push_back(std::min(p(2, J(Joint::LAnkle)), p(2, J(Joint::RAnkle))) - LowestFootZ(p));
-    pelvis_above_hips.push_back(p(2, J(Joint::Pelvis)) - 0.5 * (p(2, J(Joint::LHip)) + p(2, J(Joint::RHip))));
-  }
-  const double legs = 0.5 * (MedianDistance(poses, Joint::LAnkle, Joint::LKnee) + MedianDistance(poses, Joint::LKnee, Joint::LHip) +
-                             MedianDistance(poses, Joint::RAnkle, Joint::RKnee) + MedianDistance(poses, Joint::RKnee, Joint::RHip));
-  const double chain = Median(ankle_heights) + legs + Median(pelvis_above_hips) +
-                       MedianDistance(poses, Joint::Pelvis, Joint::Thorax) + MedianDistance(poses, Joint::Thorax, Joint::Neck) +
-                       MedianDistance(poses, Joint::Neck, Joint::Head);
-  return chain / (1.0 - kHeadRadiusFraction);
-}
-
 // A model trained on poses scaled to one stature (body_build.h; its import settings say
 // which) has that stature exactly, in mocap.h's definition, the one a person's stature
 // is given in. Older models: the skeleton chain over the component means, which reads a
@@ -58,7 +31,8 @@ double TrainedStatureMm(const HierarchicalModel& model, const PoseSequence& mean
     const double stature = std::strtod(it->second.c_str(), nullptr);
     if (stature > 0) return stature;
   }
-  return ChainStatureMm(means);
+  // The model's poses are the landmarks (head column = head centre), pelvis at the origin.
+  return StatureMm(means, {}, true, StatureGround::EachPose);
 }
 
 double WrapAngle(double angle) { return std::remainder(angle, 2 * kPi); }
@@ -162,9 +136,7 @@ void Tracker::UpdateStature(const FrameObservation& observation) {
   if (options_.stature_mm > 0 || !observation.stature_mm || !std::isfinite(*observation.stature_mm)) return;
   if (static_cast<int>(stature_samples_.size()) >= options_.stature_frames) return;
   stature_samples_.push_back(*observation.stature_mm);
-  std::vector<double> sorted = stature_samples_;  // at most stature_frames entries, first frames only
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  estimated_stature_mm_ = sorted[sorted.size() / 2];
+  estimated_stature_mm_ = Median(stature_samples_);  // at most stature_frames entries, first frames only
 }
 
 std::optional<double> HeadingFromTrack(const std::deque<Eigen::Vector2d>& positions, double min_travel_mm) {
@@ -346,9 +318,7 @@ double Tracker::ComputeFitness(int count) {
       int finite = 0;
       for (int i = 0; i < count; ++i)
         if (std::isfinite(costs[i])) sorted_costs_[finite++] = costs[i];
-      double* begin = sorted_costs_.data();
-      std::nth_element(begin, begin + finite / 2, begin + finite);
-      c = options_.c_spread * (sorted_costs_[finite / 2] - min_cost);
+      c = options_.c_spread * (MedianInPlace({sorted_costs_.data(), static_cast<size_t>(finite)}) - min_cost);
       break;
     }
     case FitnessScale::TargetEss: {

@@ -176,6 +176,21 @@ inline constexpr double kHeadCentreFraction = 0.06;
 inline constexpr double kHeadRadiusFraction = 0.06;
 inline constexpr double kMinStatureMm = 1400, kMaxStatureMm = 2100;
 
+// Where the ankle height of the chain is measured from.
+enum class StatureGround {
+  Floor,     // the poses stand on z = 0 (a clip in the world frame): the 5th percentile of the
+             // lower ankle's height, the foot flat
+  EachPose,  // poses not placed on a floor (the model's component means, pelvis at 0, each a
+             // different phase): the median of the lower ankle's height above that pose's
+             // lowest foot landmark
+};
+
+// The one stature of a pose sequence (the chain above; world mm, z up). head_axis[f]: the
+// head's axis in frame f (unused, may be empty, when landmarks_at_joints: the head column is
+// then the head centre itself, as in the tracker's landmark poses).
+double StatureMm(const PoseSequence& poses, const std::vector<Eigen::Vector3d>& head_axis, bool landmarks_at_joints,
+                 StatureGround ground = StatureGround::Floor);
+
 struct MocapOptions {
   double mm_per_unit = 0;        // 0 = detect from stature
   std::string mapping_file;      // empty = detect the convention from joint names
