@@ -54,7 +54,7 @@ struct TrackArgs {
   WalkCameraArgs walk_camera;
   pipeline::SessionOptions session;
   pipeline::SilhouetteOptions silhouettes;
-  std::string score_size = "160x120";
+  std::string score_size;  // WIDTHxHEIGHT; empty: SilhouetteOptions' default
   std::optional<int> polish;  // default: TrackerOptions' for silhouettes, kLandmarkPolishIterations for landmarks
   double px_per_mm = 0;
   std::vector<double> origin_px = {0, 0};
@@ -156,7 +156,7 @@ int TrackSilhouettes(const TrackArgs& args) {
       LoadOrEstimateCamera(args.camera, args.video, args.background, {given_stature, args.walk_camera.hfov_deg});
   const HierarchicalModel model = LoadTrackingModel(args);
   pipeline::SilhouetteOptions silhouettes = args.silhouettes;
-  silhouettes.score_size = ParseSize(args.score_size, "--score-size");
+  if (!args.score_size.empty()) silhouettes.score_size = ParseSize(args.score_size, "--score-size");
   CheckOptions(silhouettes);
   seg::Segmenter segmenter = MakeSegmenterFrom(args.background, args.video, SegmenterOptionsFrom(args.background));
 
@@ -307,7 +307,9 @@ Command RegisterTrack(CLI::App& app) {
                   "frames late; 0 = the raw per-frame estimates)")
       ->capture_default_str()
       ->check(CLI::Range(0, pipeline::kMaxSmoothLag));
-  cli->add_option("--score-size", args->score_size, "Resolution silhouettes are compared at")->capture_default_str();
+  const cv::Size default_score_size = pipeline::SilhouetteOptions{}.score_size;
+  cli->add_option("--score-size", args->score_size, "Resolution silhouettes are compared at, WIDTHxHEIGHT")
+      ->default_str(std::to_string(default_score_size.width) + "x" + std::to_string(default_score_size.height));
   cli->add_option("--colour-weight", args->silhouettes.colour_weight,
                   "Weight of the colour-layout term: each rendered body part should cover pixels of one colour "
                   "(chromaticity scatter per part, in pixels; 0 = binary silhouettes only)")

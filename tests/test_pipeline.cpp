@@ -236,6 +236,24 @@ TEST_F(LandmarkSession, ReadAheadAndSmoothingHoldRowsAndFinishReturnsThem) {
   EXPECT_FALSE(std::filesystem::exists(PartialPath(dir / "track.csv")));
 }
 
+TEST_F(LandmarkSession, TheReadAheadHoldsAtMostMaxHeldMbOfImages) {
+  pipeline::SessionOptions options = Options();
+  options.read_ahead.enabled = true;
+  options.read_ahead.max_held_mb = 5;  // a frame of 1024x1024 BGR is 3 MB: the second passes the limit
+  pipeline::TrackSession session(*model_, std::make_unique<pipeline::LandmarkObserver>(Side()), options);
+  pipeline::FrameInput frame = Frame(0);
+  frame.image = cv::Mat(1024, 1024, CV_8UC3, cv::Scalar(30, 30, 30));
+  EXPECT_TRUE(session.Push(frame).empty());
+  frame = Frame(1);
+  frame.image = cv::Mat(1024, 1024, CV_8UC3, cv::Scalar(30, 30, 30));
+  EXPECT_EQ(session.Push(frame).size(), 2u);  // 6 MB held: the read-ahead ends, both tracked
+  EXPECT_EQ(session.FramesReadAhead(), 2);
+  std::string why;
+  options.read_ahead.max_held_mb = 0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "ReadAheadOptions::max_held_mb must be > 0 (got 0)");
+}
+
 TEST_F(LandmarkSession, MaxFramesStopsTrackingAndTheStopCheckEndsIt) {
   pipeline::SessionOptions options = Options();
   options.max_frames = 5;

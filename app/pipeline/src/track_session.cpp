@@ -21,6 +21,7 @@ bool ReadAheadOptions::IsValid(std::string* why) const {
                     heading_frames) &&
          check.That(stature_readings >= 1, "stature_readings", "must be >= 1", stature_readings) &&
          check.That(max_frames >= 1, "max_frames", "must be >= 1", max_frames) &&
+         check.That(max_held_mb > 0, "max_held_mb", "must be > 0", max_held_mb) &&
          check.That(std::isfinite(heading_min_travel_mm) && heading_min_travel_mm >= 0, "heading_min_travel_mm",
                     "must be finite and >= 0", heading_min_travel_mm);
 }
@@ -97,7 +98,11 @@ std::span<const TrackRow> TrackSession::Push(const FrameInput& frame) {
     timing_.observe += Seconds(start);
     held_.push_back(frame);
     held_.back().image = frame.image.clone();
-    if (!wanted || static_cast<long>(held_.size()) >= options_.read_ahead.max_frames) EndReadAhead();
+    held_bytes_ += static_cast<double>(frame.image.total() * frame.image.elemSize());
+    constexpr double kBytesPerMb = 1024.0 * 1024.0;
+    if (!wanted || static_cast<long>(held_.size()) >= options_.read_ahead.max_frames ||
+        held_bytes_ >= options_.read_ahead.max_held_mb * kBytesPerMb)
+      EndReadAhead();
     return ready_;
   }
   if (!started_) Start();
@@ -113,6 +118,7 @@ void TrackSession::EndReadAhead() {
   Start();
   std::vector<FrameInput> held = std::move(held_);
   held_.clear();
+  held_bytes_ = 0;
   for (const FrameInput& frame : held) Track(frame);
 }
 

@@ -38,6 +38,9 @@ struct ReadAheadOptions {
   int heading_frames = 30;             // frames of the first stretch with a person
   int stature_readings = 60;           // whole-person frames wanted for the stature
   long max_frames = 600;               // frames held at most (their images are kept)
+  // ... and at most this many megabytes of their images (1024: 600 frames up to 1024x576;
+  // a 1080p video's read-ahead ends after 173 frames instead of holding 3.7 GB).
+  double max_held_mb = 1024;
   double heading_min_travel_mm = 250;  // ground travel that gives the walking direction
 
   // False with `why` naming the field and the rule it breaks (why may be null).
@@ -124,6 +127,7 @@ class TrackSession {
   std::deque<cv::Mat> pending_images_;  // images of the rows the smoother holds (when an output draws them)
   std::vector<TrackRow> ready_;        // what the last call returns
   long frames_pushed_ = 0, frames_read_ahead_ = 0;
+  double held_bytes_ = 0;
   std::optional<StatureEstimate> stature_;
   SessionCounts counts_;
   SessionTiming timing_;
