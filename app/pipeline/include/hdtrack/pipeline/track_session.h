@@ -122,7 +122,7 @@ class TrackSession {
   std::unique_ptr<Tracker> tracker_;
   std::unique_ptr<TimedScorer> scorer_;
   TrackSmoother smoother_;
-  bool reading_ahead_ = true, started_ = false, stopped_ = false, finished_ = false, wants_frames_ = false;
+  bool reading_ahead_ = true, started_ = false, stopped_ = false, finished_ = false;
   std::vector<FrameInput> held_;       // read-ahead frames
   std::deque<cv::Mat> pending_images_;  // images of the rows the smoother holds (when an output draws them)
   std::vector<TrackRow> ready_;        // what the last call returns
