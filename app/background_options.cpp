@@ -13,33 +13,31 @@ void AddBackgroundOptions(CLI::App* cli, BackgroundArgs& args) {
       "--background", args.background,
       "Empty scene: an image, a video whose frames train the background model, or 'auto' (estimated from the "
       "input video: median of frames sampled over the clip, re-estimated without what moved)");
-  auto* bg_frames = cli->add_option("--bg-frames", args.bg_frames,
-                                    "Frames of the input video that show the empty scene: N (the first N, default "
-                                    "30) or A:B (frames A to B inclusive, from 0; A: to the end)");
+  auto* bg_frames = cli->add_option(
+      "--bg-frames", args.bg_frames,
+      "Frames of the input video that show the empty scene: N (the first N, default " +
+          std::to_string(kDefaultBackgroundFrames) + ") or A:B (frames A to B inclusive, from 0; A: to the end)");
   background->excludes(bg_frames);
   cli->add_option("--background-out", args.background_out,
                   "Write the background image used (PNG; with --background auto also its record, <stem>.json)");
-  cli->add_option("--detection-rate", args.detection_rate,
-                  "Share of training pixels each threshold keeps as background (default 0.999)");
-  cli->add_option("--noise-floor", args.noise_floor,
-                  "Noise (grey levels) assumed with a background image (default 2; raised to the first frame's)");
-  cli->add_option("--min-blob-area", args.min_blob_area, "Smallest person blob, pixels (default 200)");
+  cli->add_option("--detection-rate", args.segmenter.model.detection_rate,
+                  "Share of training pixels each threshold keeps as background")
+      ->capture_default_str();
+  cli->add_option("--noise-floor", args.segmenter.model.image_noise_sigma,
+                  "Noise (grey levels) assumed with a background image (raised to the first frame's)")
+      ->capture_default_str();
+  cli->add_option("--min-blob-area", args.segmenter.blob.min_area, "Smallest person blob, pixels")
+      ->capture_default_str();
 }
 
 seg::BackgroundSource BackgroundSourceFrom(const BackgroundArgs& args) {
   if (args.background == "auto") return seg::BackgroundSource::Estimated();
   if (!args.background.empty()) return seg::BackgroundSource::FromPath(args.background);
   if (!args.bg_frames.empty()) return seg::BackgroundSource::FromFrameSpec(args.bg_frames);
-  return seg::BackgroundSource::LeadingFrames(30);
+  return seg::BackgroundSource::LeadingFrames(kDefaultBackgroundFrames);
 }
 
-seg::SegmenterOptions SegmenterOptionsFrom(const BackgroundArgs& args) {
-  seg::SegmenterOptions options;
-  options.model.detection_rate = args.detection_rate;
-  options.model.image_noise_sigma = args.noise_floor;
-  options.blob.min_area = args.min_blob_area;
-  return options;
-}
+seg::SegmenterOptions SegmenterOptionsFrom(const BackgroundArgs& args) { return args.segmenter; }
 
 seg::Segmenter MakeSegmenterFrom(const BackgroundArgs& args, const std::string& video_path,
                                  const seg::SegmenterOptions& options) {

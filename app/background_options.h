@@ -13,10 +13,13 @@ struct BackgroundArgs {
   std::string background;  // --background: image or video of the empty scene, or "auto"
   std::string bg_frames;   // --bg-frames: N (the first N frames, default 30) or A:B (frames A to B)
   std::string background_out;  // --background-out: write the background image used
-  double detection_rate = 0.999;
-  double noise_floor = 2.0;
-  int min_blob_area = 200;
+  // --detection-rate, --noise-floor, --min-blob-area bound to their fields (their defaults
+  // are the segmenter's); the rest as seg::SegmenterOptions has them.
+  seg::SegmenterOptions segmenter;
 };
+
+// Background frames with neither --background nor --bg-frames: the first this many.
+inline constexpr int kDefaultBackgroundFrames = 30;
 
 // Adds --background, --bg-frames (mutually exclusive), --background-out, --detection-rate,
 // --noise-floor and --min-blob-area to `cli`, writing into `args` (which must outlive the parse).

@@ -1,10 +1,10 @@
 // BVH export: fits a fixed canonical skeleton to landmark motion and writes it.
 // Conventions and the fitting rules are described in bvh_export.h.
-#include "hdtrack/core/stats.h"
-#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/bvh_export.h"
 
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/error.h"
+#include "hdtrack/core/stats.h"
 
 #include <Eigen/SVD>
 #include <algorithm>

@@ -1,4 +1,3 @@
-#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/camera.h"
 
 #include <cmath>
@@ -10,6 +9,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/error.h"
 
 namespace hdtrack {

@@ -1,4 +1,3 @@
-#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/joint_angles.h"
 
 #include <Eigen/Geometry>
@@ -8,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/error.h"
 #include "text_table.h"
 

@@ -1,9 +1,10 @@
-#include "hdtrack/core/stats.h"
 #include "hdtrack/core/metrics.h"
 
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
+
+#include "hdtrack/core/stats.h"
 
 namespace hdtrack {
 

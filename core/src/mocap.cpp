@@ -1,10 +1,10 @@
 // Forward kinematics, joint-name mapping, units, world frame, resampling and the
 // body-centred heading-normalised pose frame. Conventions: see mocap.h.
-#include "hdtrack/core/stats.h"
 #include "hdtrack/core/mocap.h"
 
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/log.h"
+#include "hdtrack/core/stats.h"
 
 #include <algorithm>
 #include <cctype>

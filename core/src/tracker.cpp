@@ -1,4 +1,3 @@
-#include "hdtrack/core/stats.h"
 #include "hdtrack/core/tracker.h"
 
 #include <algorithm>
@@ -8,6 +7,7 @@
 
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/mocap.h"
+#include "hdtrack/core/stats.h"
 
 namespace hdtrack {
 namespace {

@@ -1,8 +1,8 @@
-#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/video.h"
 
 #include <filesystem>
 
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/error.h"
 #include "hdtrack/core/log.h"
 
