@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/error.h"
 #include "text_table.h"
 
@@ -36,10 +37,10 @@ Eigen::Vector3d WorldMmToTrc(const Eigen::Vector3d& world_mm) {
 
 TrcWriter::TrcWriter(const std::string& path, double fps) : path_(path), fps_(fps) {
   if (!(fps > 0)) throw Error(path + ": TRC needs a positive frame rate");
-  std::ofstream probe(path + ".partial");  // fail now, not after the whole track
+  std::ofstream probe(PartialPath(path));  // fail now, not after the whole track
   if (!probe) throw Error(path + ": cannot write TRC file");
   probe.close();
-  std::filesystem::remove(path + ".partial");
+  std::filesystem::remove(PartialPath(path));
 }
 
 void TrcWriter::Write(const TrackRow& row) {
