@@ -4,6 +4,8 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "hdtrack/core/stats.h"
+
 namespace hdtrack {
 
 double MeanJointError(const Pose& estimate, const Pose& truth, std::span<const int> joints) {
@@ -33,13 +35,7 @@ ErrorStats Summarise(const std::vector<double>& values) {
   for (double v : finite) squares += (v - stats.mean) * (v - stats.mean);
   stats.stddev = std::sqrt(squares / finite.size());
   stats.max = *std::max_element(finite.begin(), finite.end());
-  const size_t middle = finite.size() / 2;
-  std::nth_element(finite.begin(), finite.begin() + middle, finite.end());
-  stats.median = finite[middle];
-  if (finite.size() % 2 == 0) {
-    const double below = *std::max_element(finite.begin(), finite.begin() + middle);
-    stats.median = 0.5 * (stats.median + below);
-  }
+  stats.median = MidpointMedian(std::move(finite));
   return stats;
 }
 
