@@ -39,7 +39,10 @@ if(HDTRACK_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(HDTRACK_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # UB aborts (a report fails its test even without UBSAN_OPTIONS). The asan preset's
+  # flags are -O1 -g1 -fno-var-tracking with asserts on (cold-build cost: docs/BENCHMARKS.md).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -1,17 +1,35 @@
 #!/usr/bin/env bash
-# The sanitizer pass of CI: builds the asan preset (ASan + UBSan) and runs the unit
-# test suites in it; a sanitizer report fails its test (UBSan halts, ASan and
-# LeakSanitizer exit non-zero). The suites: test_core, test_calib, test_readers,
-# test_seg (their command-level cases run the asan hdtrack binary too). Left out:
-# test_app and test_render, whose end-to-end train/track/synth runs spend most of
-# their time in llvmpipe (uninstrumented) and would add about half an hour under
-# ASan on two cores, and the benchmarks. Extra arguments go to ctest.
+# The sanitizer pass of CI (.ci/run): builds the asan preset (ASan + UBSan, -O1 -g1
+# -fno-var-tracking, asserts on) and runs the unit test suites in it. Any sanitizer
+# report fails the pass: UBSan aborts (-fno-sanitize-recover=undefined), ASan and
+# LeakSanitizer exit non-zero. The suites' command-level cases run the asan hdtrack
+# binary as a child process, and a test expecting it to fail would not tell a report
+# from an error exit: ASan's and LeakSanitizer's reports are therefore also written to
+# files under build/asan/sanitizer-reports/ (log_path), and the pass fails when any is
+# there. (g++ 12's UBSan, linked with ASan, ignores log_path: a UBSan report in such a
+# child shows only as its exit code 1.)
+# The suites: test_core, test_calib, test_readers, test_seg (the readers, the models,
+# core's numerical code, calibration, segmentation). Left out: test_app and
+# test_render, whose end-to-end train/track/synth runs spend most of their time in
+# llvmpipe (uninstrumented) and would add about half an hour under ASan on two cores,
+# and the benchmarks. Extra arguments go to ctest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 suites=(test_core test_calib test_readers test_seg)
 cmake --preset asan
 cmake --build --preset asan --target "${suites[@]}"
-export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
-export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1"
+reports="$PWD/build/asan/sanitizer-reports"
+rm -rf "$reports" && mkdir -p "$reports"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
+export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:log_path=$reports/asan"
 export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
-ctest --preset asan -j2 "$@"
+status=0
+# The left-out suites are not built: their CTest placeholders are excluded.
+ctest --preset asan -j2 -E '^(test_app|test_render)_NOT_BUILT$' "$@" || status=$?
+if compgen -G "$reports/*" > /dev/null; then
+  echo "sanitize.sh: sanitizer reports:" >&2
+  for f in "$reports"/*; do echo "== $f" >&2; cat "$f" >&2; done
+  status=1
+fi
+if [ "$status" -ne 0 ]; then echo "sanitize.sh: FAILED" >&2; else echo "sanitize.sh: no sanitizer report"; fi
+exit "$status"
