@@ -22,6 +22,12 @@ reports="$PWD/build/asan/sanitizer-reports"
 rm -rf "$reports" && mkdir -p "$reports"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
 export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:log_path=$reports/asan"
+# OpenCV's gphoto2 back-end, probed when a file fails to open with CAP_ANY (tests of
+# unreadable videos), leaks in libgphoto2's USB port module while autodetecting
+# cameras; its frames have no frame pointers, so LeakSanitizer's fast unwinder stops at
+# "<unknown module>" and no suppression can name it. The pass turns that back-end off
+# (it is for digital still cameras; hdtrack reads files through FFmpeg).
+export OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0
 export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
 status=0
 # The left-out suites are not built: their CTest placeholders are excluded.
