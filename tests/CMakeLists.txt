@@ -85,3 +85,16 @@ hdtrack_add_test_suite(test_readers
   test_readers.cpp
 )
 target_link_libraries(test_readers PRIVATE hdtrack_core hdtrack_calibration)
+
+# Hand annotation of real clips and a track judged against them (tests/data/README.md):
+# the tool (scripts/real_footage.sh) and the test of the sidewalk clip share the measure.
+add_library(hdtrack_annotation_eval STATIC tools/annotation_eval.cpp)
+target_link_libraries(hdtrack_annotation_eval PUBLIC hdtrack_core ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(hdtrack_annotation_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools ${OpenCV_INCLUDE_DIRS})
+add_executable(hdtrack_annotate tools/annotate.cpp)
+target_link_libraries(hdtrack_annotate PRIVATE hdtrack_annotation_eval CLI11::CLI11)
+
+hdtrack_add_test_suite(test_real_clip
+  test_real_clip.cpp
+)
+target_link_libraries(test_real_clip PRIVATE hdtrack_annotation_eval)
