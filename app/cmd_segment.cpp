@@ -36,6 +36,7 @@ struct SegmentArgs {
   std::string video, out, truth_masks, camera, truth;
   BackgroundArgs background;
   bool classes = false, parallel = false, no_shadow_texture = false;
+  double shadow_max_gain = seg::TextureTest{}.max_tested_gain;
   double update_rate = 0, stature_mm = 0;
 };
 
@@ -192,6 +193,7 @@ int RunSegment(SegmentArgs args) {
   options.parallel = args.parallel;
   options.update_rate = args.update_rate;
   options.model.texture.enabled = !args.no_shadow_texture;
+  options.model.texture.max_tested_gain = args.shadow_max_gain;
   const seg::BackgroundSource source = BackgroundSourceFrom(args.background);
   seg::Segmenter segmenter = MakeSegmenterFrom(args.background, args.video, options);
   const seg::Thresholds& t = segmenter.Model().GetThresholds();
@@ -313,6 +315,11 @@ Command RegisterSegment(CLI::App& app) {
   cli->add_flag("--parallel", args->parallel, "Classify over all cores");
   cli->add_flag("--no-shadow-texture", args->no_shadow_texture,
                 "Colour test alone: a shadow candidate stays shadow without checking the floor's texture under it");
+  cli->add_option("--shadow-max-gain", args->shadow_max_gain,
+                  "Shadow candidates keeping at least this share of the background's brightness stay shadow "
+                  "untested (1: test every candidate)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1.0));
   cli->add_option("--truth-masks", args->truth_masks,
                   "Folder of truth masks (000000.png, ...): print F-measures of this and of OpenCV's MOG2");
   cli->add_option("--camera", args->camera, "camera.yml: add the origin cues (world mm) to foreground.csv");

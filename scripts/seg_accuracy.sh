@@ -8,7 +8,8 @@
 # and without it (`--no-shadow-texture`), MOG2 beside them in the same run.
 #   bash scripts/seg_accuracy.sh [OUT_DIR]        (after a release build)
 # Environment: PARTS ("photo scenes"), NOISE (4 for the photo part), SCENE_NOISE (2), FRAMES (150),
-# WALKS (BVH files), VIEWS ("side oblique:30").
+# WALKS (BVH files), VIEWS ("side oblique:30"), SEGMENT_ARGS (more `segment` options for the scenes,
+# e.g. "--shadow-max-gain 1").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${HDTRACK:-build/release/app/hdtrack}
@@ -71,8 +72,9 @@ for walk in "${walks[@]}"; do
         --noise "$scene_noise" "${synth_args[@]}" --out "$dir/video.mp4" --truth "$dir/truth.csv" \
         --masks "$dir/truth_masks" --background-out "$dir/background.png"
       echo "== $name (noise $scene_noise): texture test"
+      # shellcheck disable=SC2086
       "$bin" -q segment --video "$dir/video.mp4" --background "$dir/background.png" --out "$dir/masks" \
-        --truth-masks "$dir/truth_masks"
+        --truth-masks "$dir/truth_masks" ${SEGMENT_ARGS:-}
       echo "== $name (noise $scene_noise): colour test alone (--no-shadow-texture)"
       "$bin" -q segment --video "$dir/video.mp4" --background "$dir/background.png" --out "$dir/masks_colour" \
         --truth-masks "$dir/truth_masks" --no-shadow-texture

@@ -2,8 +2,7 @@
 // real sidewalk clip tracked end to end against tests/data/sidewalk_annotations.csv.
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
+#include <iostream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -109,6 +108,42 @@ TEST(AnnotationEval, WholePersonNeedsHeadToFloorInOnePiece) {
   // The box spans x = -240..240 mm: both ankles (+-260 mm) and the left toe (400 mm) lie outside.
   EXPECT_EQ(coverage.joints_annotated, 17);
   EXPECT_EQ(coverage.joints_in_mask, 14);
+}
+
+// The sidewalk clip (data README: one woman in black, white wall, dark floor, no calibration,
+// the empty scene only at the end) tracked as a new user would: `track --camera auto
+// --background auto` with the default model, against the hand annotations of 11 frames.
+// Bounds (docs/BENCHMARKS.md, "The real sidewalk clip"): measured 9.5 % of the figure height;
+// the bound leaves 2.5 points for run-to-run variation of the tracker and small changes of the
+// segmentation and the camera estimate, and fails if the figure drifts off her.
+TEST(SidewalkClip, TrackedWithAnEstimatedCameraAndBackgroundAgainstHandAnnotations) {
+  HDTRACK_REQUIRE_DATA("video/sidewalk/walk-side.mp4");
+  HDTRACK_REQUIRE_DATA("mocap");
+  const test::TempDir dir;
+  const std::string clip = "'" + (test::SharedData() / "video/sidewalk/walk-side.mp4").string() + "'";
+  ASSERT_EQ(test::RunHdtrack("-q train --mocap '" + (test::SharedData() / "mocap").string() + "' --out '" +
+                                 (dir / "model.hdm") + "'", dir / "train.txt"), 0);
+  // The camera `track --camera auto` estimates (same clip, same defaults), to project with.
+  ASSERT_EQ(test::RunHdtrack("calibrate --from-video " + clip + " --out '" + (dir / "camera.yml") + "'",
+                             dir / "camera.txt"), 0);
+  ASSERT_EQ(test::RunHdtrack("track --video " + clip + " --camera auto --background auto --model '" +
+                                 (dir / "model.hdm") + "' --out '" + (dir / "track.csv") + "'", dir / "track.txt"), 0);
+  ASSERT_EQ(test::RunHdtrack("-q segment --video " + clip + " --background auto --out '" + (dir / "masks") + "'",
+                             dir / "segment.txt"), 0);
+  const auto annotations = ReadLandmarksCsv(HDTRACK_SIDEWALK_ANNOTATIONS);
+  ASSERT_EQ(annotations.size(), 11u);
+  const auto errors = annotate::CompareWithAnnotations(annotations, ReadTrackCsv(dir / "track.csv"),
+                                                       LoadCamera(dir / "camera.yml"));
+  const auto coverage = annotate::MeasureSegmentation(annotations, (dir / "masks"), 0, 345);
+  std::cout << annotate::Summary(errors, coverage);
+  for (const auto& frame : errors.frames) EXPECT_EQ(frame.status, "ok") << "frame " << frame.frame;
+  EXPECT_LT(errors.percent_of_height, 12.0);
+  EXPECT_LT(errors.group_percent[static_cast<int>(annotate::JointGroup::Head)], 4.0);  // measured 2.0
+  // Measured 89.9 % of the annotated joints in the mask and every frame she is wholly in view
+  // segmented whole: bounds under them by what the annotations' own precision allows.
+  EXPECT_GE(coverage.JointsInMaskShare(), 0.85);
+  EXPECT_GE(coverage.WholeShare(), 0.95);  // the goal
+  EXPECT_GE(coverage.frames_checked - coverage.frames_at_border, 200);
 }
 
 }  // namespace

@@ -58,8 +58,9 @@ void CheckOptions(const ModelOptions& options) {
   if (texture.radius < 1 || texture.radius > 15)
     throw Error("texture test radius " + std::to_string(texture.radius) + ": expected 1..15");
   if (!(texture.max_beta_sigma > 0) || !(texture.min_texture_kept > 0 && texture.min_texture_kept < 1) ||
-      texture.min_pixels < 2)
-    throw Error("texture test: max_beta_sigma must be > 0, min_texture_kept in (0, 1), min_pixels >= 2");
+      texture.min_pixels < 2 || !(texture.max_tested_gain > 0 && texture.max_tested_gain <= 1))
+    throw Error("texture test: max_beta_sigma must be > 0, min_texture_kept in (0, 1), min_pixels >= 2, "
+                "max_tested_gain in (0, 1]");
 }
 
 void ApplyDarkRule(const ModelOptions& options, Thresholds& t) {
@@ -352,7 +353,8 @@ void BackgroundModel::Classify(const cv::Mat& frame_bgr, cv::Mat& mask, cv::Mat*
   const detail::TexturePlanes texture_planes{background_sum_.ptr<float>(), noise_variance_.ptr<float>(), Width(),
                                              Height()};
   const detail::TextureParams texture{t.texture.radius, static_cast<float>(t.texture.max_beta_sigma),
-                                      static_cast<float>(t.texture.min_texture_kept), t.texture.min_pixels};
+                                      static_cast<float>(t.texture.min_texture_kept), t.texture.min_pixels,
+                                      static_cast<float>(t.texture.max_tested_gain)};
   const std::uint8_t* pixels = frame.ptr<std::uint8_t>();
   std::uint8_t* mask_out = mask.ptr<std::uint8_t>();
   std::uint8_t* classes_out = classes ? classes->ptr<std::uint8_t>() : nullptr;

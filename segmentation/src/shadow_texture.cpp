@@ -113,7 +113,11 @@ bool TestShadowCandidates(const std::uint8_t* bgr, const TexturePlanes& planes, 
       const int col_first = std::max(0, run_begin - r), col_last = std::min(width - 1, run_end - 1 + r);
       const float reference = planes.background_sum[static_cast<std::ptrdiff_t>(y) * width + run_begin];
       SumColumns(bgr, mask, planes, row_first, row_last, col_first, col_last - col_first + 1, reference, sums);
+      const std::uint8_t* pixels = bgr + 3 * static_cast<std::ptrdiff_t>(y) * width;
+      const float* background = planes.background_sum + static_cast<std::ptrdiff_t>(y) * width;
       for (int c = run_begin; c < run_end; ++c) {
+        const float brightness = static_cast<float>(pixels[3 * c] + pixels[3 * c + 1] + pixels[3 * c + 2]);
+        if (brightness >= params.max_tested_gain * background[c]) continue;  // a faint shadow: stays shadow
         const int first = std::max(0, c - r) - col_first, last = std::min(width - 1, c + r) - col_first;
         WindowSums w;
         w.reference = reference;

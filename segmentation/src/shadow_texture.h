@@ -21,6 +21,7 @@ struct TextureParams {
   float max_beta_sigma;    // beta's noise above this: the test cannot tell, the pixel stays shadow
   float min_texture_kept;  // shadow when beta >= this
   int min_pixels;          // fewer candidates in the window: the pixel stays shadow
+  float max_tested_gain;   // a candidate at least this bright against the background stays shadow untested
 };
 
 // Tests the candidates of rows [row_begin, row_end) of `mask` (continuous, width x height)

@@ -31,7 +31,8 @@
 // the floor's texture, beta = 0 +- sigma. With n >= min_pixels and sigma <= max_beta_sigma
 // the candidate is a shadow if beta >= min_texture_kept, else foreground; otherwise (too few
 // candidates, or too little texture above the noise) the same test over a window twice as
-// wide (4 r + 1)^2, and if that cannot tell either, the colour test stands (shadow). beta is invariant to the
+// wide (4 r + 1)^2, and if that cannot tell either, the colour test stands (shadow). A faint
+// candidate (frame / background brightness at or above max_tested_gain) is not tested: shadow. beta is invariant to the
 // shadow's darkness. Only candidates are tested (runs of them along a row share per-column
 // sums), so a frame without shadow candidates costs nothing extra.
 //
@@ -56,6 +57,12 @@ struct TextureTest {
   double max_beta_sigma = 0.2;      // beta's noise above this: the test cannot tell, the pixel stays shadow
   double min_texture_kept = 0.5;    // beta at or above: shadow
   int min_pixels = 12;              // fewer candidates in the window: the pixel stays shadow
+  // A candidate keeping at least this share of the background's brightness (frame / background,
+  // channel sums) stays shadow untested: dark clothes dim a floor far more (the sidewalk clip's
+  // black trousers keep 0.16-0.49 of it), while soft real shadows keep 0.84-0.97, and on
+  // compressed video the floor's fine grain under such a faint shadow is too unstable for the
+  // test (it called them foreground). 1: every candidate tested.
+  double max_tested_gain = 0.7;
 };
 
 struct ModelOptions {
