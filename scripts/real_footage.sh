@@ -43,7 +43,7 @@ echo "== tracking"
 echo "== segmentation masks (the same --background auto)"
 "$bin" -q segment --video "$clip" --background auto --out "$out/masks"
 
-"$annotate" sheet --video "$out/overlay.mp4" --frames "$sheet_frames" --out "$out/contact_sheet.png" --columns 4
+"$annotate" sheet --video "$out/overlay.mp4" --frames "$sheet_frames" --out "$out/contact_sheet.png" --columns 2 --tile-width 900
 
 echo "== against the hand annotations ($annotations)"
 "$annotate" eval --annotations "$annotations" --track "$out/track.csv" --camera "$out/camera.yml" \
