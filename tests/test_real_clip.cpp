@@ -76,6 +76,9 @@ TEST(AnnotationEval, ExchangedLegsAndAnOffsetAreMeasured) {
   EXPECT_FALSE(errors.frames[0].legs_right_way_round);
   EXPECT_TRUE(errors.frames[1].legs_right_way_round);
   EXPECT_NEAR(errors.frames[1].mean_error_px, 10, 1e-6);
+  // Offsets average frames 1 (legs exchanged: the knees' offsets cancel in pairs) and 2 (10 px up).
+  EXPECT_NEAR(errors.joint_offset_px[J(Joint::Head)].y(), -5, 1e-6);
+  EXPECT_NEAR(errors.joint_offset_px[J(Joint::LKnee)].y() + errors.joint_offset_px[J(Joint::RKnee)].y(), -10, 1e-6);
   EXPECT_NEAR(errors.group_percent[static_cast<int>(annotate::JointGroup::Head)], 100 * 5 / 397.5, 0.01);
   EXPECT_GT(errors.group_percent[static_cast<int>(annotate::JointGroup::Legs)],
             errors.group_percent[static_cast<int>(annotate::JointGroup::Head)]);

@@ -81,6 +81,7 @@ AnnotationErrors CompareWithAnnotations(const std::vector<LandmarkRow>& annotati
   std::map<long, const TrackRow*> by_frame;
   for (const auto& row : track) by_frame[row.frame] = &row;
   AnnotationErrors out;
+  out.joint_offset_px.fill(Eigen::Vector2d::Zero());
   std::array<double, kNumJointGroups> group_sum{};
   std::array<long, kNumJointGroups> group_count{};
   double error_sum = 0, height_sum = 0;
@@ -99,7 +100,10 @@ AnnotationErrors CompareWithAnnotations(const std::vector<LandmarkRow>& annotati
       int joints = 0;
       for (int j = 0; j < kNumJoints; ++j) {
         if (!annotated.Has(j)) continue;
-        const double error = (camera.Project(pose.col(j)) - annotated.uv.col(j)).norm();
+        const Eigen::Vector2d offset = camera.Project(pose.col(j)) - annotated.uv.col(j);
+        const double error = offset.norm();
+        out.joint_offset_px[j] += offset;
+        ++out.joint_count[j];
         frame.mean_error_px += error;
         group_sum[static_cast<int>(GroupOf(j))] += error;
         ++group_count[static_cast<int>(GroupOf(j))];
@@ -119,6 +123,8 @@ AnnotationErrors CompareWithAnnotations(const std::vector<LandmarkRow>& annotati
     }
     out.frames.push_back(frame);
   }
+  for (int j = 0; j < kNumJoints; ++j)
+    if (out.joint_count[j]) out.joint_offset_px[j] /= static_cast<double>(out.joint_count[j]);
   if (out.frames_tracked == 0) return out;
   out.mean_figure_height_px = height_sum / out.frames_tracked;
   out.mean_error_px = error_sum / joint_count;
@@ -278,7 +284,13 @@ std::string Summary(const AnnotationErrors& errors, const std::optional<Segmenta
         out << line;
   std::snprintf(line, sizeof line, "\nlegs the right way round: %ld of %ld frames\n", errors.frames_legs_right,
                 errors.frames_tracked);
-  out << line;
+  out << line << "mean offset tracked - annotated (u, v px):";
+  for (int j = 0; j < kNumJoints; ++j)
+    if (errors.joint_count[j])
+      std::snprintf(line, sizeof line, " %s %+.0f,%+.0f", std::string(JointName(j)).c_str(),
+                    errors.joint_offset_px[j].x(), errors.joint_offset_px[j].y()),
+          out << line;
+  out << "\n";
   if (coverage) {
     std::snprintf(line, sizeof line,
                   "annotated joints inside the mask (2 px): %ld of %ld (%.1f %%)\n"
@@ -303,6 +315,9 @@ std::string Json(const AnnotationErrors& errors, const std::optional<Segmentatio
   json["frames_legs_right_way_round"] = errors.frames_legs_right;
   for (int g = 0; g < kNumJointGroups; ++g)
     json["group_percent"][JointGroupName(static_cast<JointGroup>(g))] = errors.group_percent[g];
+  for (int j = 0; j < kNumJoints; ++j)
+    if (errors.joint_count[j])
+      json["joint_offset_px"][std::string(JointName(j))] = {errors.joint_offset_px[j].x(), errors.joint_offset_px[j].y()};
   for (const auto& f : errors.frames)
     json["frames"].push_back({{"frame", f.frame}, {"status", f.status}, {"figure_height_px", f.figure_height_px},
                               {"error_px", f.tracked ? f.mean_error_px : NAN},

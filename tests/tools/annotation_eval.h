@@ -37,6 +37,10 @@ struct AnnotationErrors {
   // Mean error / mean figure height (as `hdtrack eval`), in %, over the frames tracked.
   double percent_of_height = 0, median_frame_percent = 0, max_frame_percent = 0;
   std::array<double, kNumJointGroups> group_percent{};
+  // Per joint, the mean of (tracked - annotated) in pixels (u right, v down) and how many frames:
+  // a systematic offset (a figure whose hips sit too high) shows here, not in the mean error.
+  std::array<Eigen::Vector2d, kNumJoints> joint_offset_px{};
+  std::array<long, kNumJoints> joint_count{};
   double mean_figure_height_px = 0, mean_error_px = 0;
 };
 
