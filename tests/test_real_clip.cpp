@@ -111,6 +111,8 @@ TEST(AnnotationEval, WholePersonNeedsHeadToFloorInOnePiece) {
   // The box spans x = -240..240 mm: both ankles (+-260 mm) and the left toe (400 mm) lie outside.
   EXPECT_EQ(coverage.joints_annotated, 17);
   EXPECT_EQ(coverage.joints_in_mask, 14);
+  EXPECT_EQ(coverage.joint_outside_mask[J(Joint::LToe)], 1);
+  EXPECT_EQ(coverage.joint_outside_mask[J(Joint::Head)], 0);
 }
 
 // The sidewalk clip (data README: one woman in black, white wall, dark floor, no calibration,

@@ -243,7 +243,9 @@ SegmentationCoverage MeasureSegmentation(const std::vector<LandmarkRow>& annotat
     for (int j = 0; j < kNumJoints; ++j) {
       if (!row.Has(j)) continue;
       ++out.joints_annotated;
-      out.joints_in_mask += NearMask(mask, row.uv.col(j), 2);
+      const bool inside = NearMask(mask, row.uv.col(j), 2);
+      out.joints_in_mask += inside;
+      out.joint_outside_mask[j] += !inside;
     }
   }
   const PersonLines lines = FitPersonLines(annotations);
@@ -298,7 +300,10 @@ std::string Summary(const AnnotationErrors& errors, const std::optional<Segmenta
                   coverage->joints_in_mask, coverage->joints_annotated, 100 * coverage->JointsInMaskShare(),
                   coverage->frames_whole, coverage->frames_checked - coverage->frames_at_border,
                   100 * coverage->WholeShare(), coverage->frames_at_border);
-    out << line;
+    out << line << "annotated joints outside the mask (frames):";
+    for (int j = 0; j < kNumJoints; ++j)
+      if (coverage->joint_outside_mask[j]) out << " " << JointName(j) << " " << coverage->joint_outside_mask[j];
+    out << "\n";
   }
   return out.str();
 }

@@ -51,6 +51,7 @@ AnnotationErrors CompareWithAnnotations(const std::vector<LandmarkRow>& annotati
 // How much of the person the masks (`hdtrack segment --out DIR`: DIR/000123.png) hold.
 struct SegmentationCoverage {
   long joints_annotated = 0, joints_in_mask = 0;  // annotated joints within 2 px of a mask pixel
+  std::array<long, kNumJoints> joint_outside_mask{};  // per joint, the annotated frames it is outside
   // Whole person: frames from `first` to `last` where the person's mask reaches from the head
   // line to the floor line (both fitted to the annotations over the image column, see .cpp).
   long frames_checked = 0, frames_at_border = 0, frames_whole = 0;
