@@ -97,6 +97,6 @@ target_link_libraries(hdtrack_annotate PRIVATE hdtrack_annotation_eval CLI11::CL
 hdtrack_add_test_suite(test_real_clip
   test_real_clip.cpp
 )
-target_link_libraries(test_real_clip PRIVATE hdtrack_annotation_eval)
+target_link_libraries(test_real_clip PRIVATE hdtrack_annotation_eval hdtrack_segmentation)
 target_compile_definitions(test_real_clip PRIVATE
   HDTRACK_SIDEWALK_ANNOTATIONS="${CMAKE_CURRENT_SOURCE_DIR}/data/sidewalk_annotations.csv")

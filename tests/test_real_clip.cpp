@@ -8,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "annotation_eval.h"
+#include "hdtrack/segmentation/background_model.h"
+#include "seg_scene.h"
 #include "test_support.h"
 
 namespace hdtrack {
@@ -115,10 +117,41 @@ TEST(AnnotationEval, WholePersonNeedsHeadToFloorInOnePiece) {
   EXPECT_EQ(coverage.joint_outside_mask[J(Joint::Head)], 0);
 }
 
+// The two segmentation rules the sidewalk clip needed, on a dark textured floor: a faint
+// shadow candidate without the floor's grain (as H.264 leaves a soft shadow) stays shadow
+// untested, and a surface 1.8 times the floor's brightness (white soles) is foreground.
+TEST(SegRealFootageRules, FaintCandidatesStayShadowAndVeryBrightOnesAreForeground) {
+  const cv::Size size(320, 240);
+  std::mt19937 rng(5);
+  const cv::Mat floor = test::DarkTexturedFloor(size);
+  const std::vector<cv::Mat> training = test::NoisyFrames(floor, 20, 2.0, rng);
+  const cv::Rect faint(40, 80, 80, 80), bright(200, 80, 80, 80);
+  cv::Mat frame = floor.clone();
+  const cv::Scalar floor_mean = cv::mean(floor(faint));
+  frame(faint).setTo(floor_mean * 0.78);  // flat: the grain gone, 0.78 of the brightness
+  floor(bright).convertTo(frame(bright), -1, 1.8);
+  const auto share_foreground = [&](const seg::BackgroundModel& model, const cv::Rect& rect) {
+    cv::Mat mask;
+    model.Classify(frame, mask);
+    return cv::countNonZero(mask(rect)) / static_cast<double>(rect.area());
+  };
+  seg::BackgroundModel model = seg::TrainBackground(training);
+  EXPECT_LT(share_foreground(model, faint), 0.05);
+  EXPECT_GT(share_foreground(model, bright), 0.95);
+  seg::TextureTest every_candidate;
+  every_candidate.max_tested_gain = 1;
+  model.SetTextureTest(every_candidate);
+  EXPECT_GT(share_foreground(model, faint), 0.8) << "tested, the flat patch fails the texture test";
+  seg::ModelOptions no_bright_rule;
+  no_bright_rule.max_highlight_brightness = std::numeric_limits<double>::infinity();
+  EXPECT_LT(share_foreground(seg::TrainBackground(training, no_bright_rule), bright), 0.05)
+      << "without the rule the bright patch is a highlight";
+}
+
 // The sidewalk clip (data README: one woman in black, white wall, dark floor, no calibration,
 // the empty scene only at the end) tracked as a new user would: `track --camera auto
 // --background auto` with the default model, against the hand annotations of 11 frames.
-// Bounds (docs/BENCHMARKS.md, "The real sidewalk clip"): measured 9.5 % of the figure height;
+// Bounds (docs/BENCHMARKS.md, "The real sidewalk clip"): measured 9.0 % of the figure height;
 // the bound leaves 2.5 points for run-to-run variation of the tracker and small changes of the
 // segmentation and the camera estimate, and fails if the figure drifts off her.
 TEST(SidewalkClip, TrackedWithAnEstimatedCameraAndBackgroundAgainstHandAnnotations) {
@@ -143,10 +176,10 @@ TEST(SidewalkClip, TrackedWithAnEstimatedCameraAndBackgroundAgainstHandAnnotatio
   std::cout << annotate::Summary(errors, coverage);
   for (const auto& frame : errors.frames) EXPECT_EQ(frame.status, "ok") << "frame " << frame.frame;
   EXPECT_LT(errors.percent_of_height, 12.0);
-  EXPECT_LT(errors.group_percent[static_cast<int>(annotate::JointGroup::Head)], 4.0);  // measured 2.0
-  // Measured 89.9 % of the annotated joints in the mask and every frame she is wholly in view
+  EXPECT_LT(errors.group_percent[static_cast<int>(annotate::JointGroup::Head)], 4.0);  // measured 2.1
+  // Measured 92.3 % of the annotated joints in the mask and every frame she is wholly in view
   // segmented whole: bounds under them by what the annotations' own precision allows.
-  EXPECT_GE(coverage.JointsInMaskShare(), 0.85);
+  EXPECT_GE(coverage.JointsInMaskShare(), 0.88);
   EXPECT_GE(coverage.WholeShare(), 0.95);  // the goal
   EXPECT_GE(coverage.frames_checked - coverage.frames_at_border, 200);
 }

@@ -52,6 +52,8 @@ void CheckOptions(const ModelOptions& options) {
   if (!(options.detection_rate > 0.5 && options.detection_rate < 1))
     throw Error("detection rate " + std::to_string(options.detection_rate) + ": expected a value in (0.5, 1)");
   if (!(options.min_sigma > 0)) throw Error("min_sigma must be positive");
+  if (!(options.max_highlight_brightness > 1))
+    throw Error("max_highlight_brightness " + std::to_string(options.max_highlight_brightness) + ": expected > 1");
   if (!(options.min_shadow_brightness >= 0 && options.min_shadow_brightness < 1))
     throw Error("min_shadow_brightness " + std::to_string(options.min_shadow_brightness) + ": expected [0, 1)");
   const TextureTest& texture = options.texture;
@@ -66,6 +68,7 @@ void CheckOptions(const ModelOptions& options) {
 void ApplyDarkRule(const ModelOptions& options, Thresholds& t) {
   t.tau_alpha_dark = options.tau_alpha_dark ? *options.tau_alpha_dark : -std::numeric_limits<double>::infinity();
   t.min_shadow_brightness = options.min_shadow_brightness;
+  t.max_highlight_brightness = options.max_highlight_brightness;
   t.texture = options.texture;
 }
 
@@ -349,6 +352,7 @@ void BackgroundModel::Classify(const cv::Mat& frame_bgr, cv::Mat& mask, cv::Mat*
   const detail::KernelThresholds kt{static_cast<float>(t.tau_cd * t.tau_cd), static_cast<float>(t.tau_alpha_low),
                                     static_cast<float>(t.tau_alpha_high), static_cast<float>(t.tau_alpha_dark),
                                     static_cast<float>(t.min_shadow_brightness),
+                                    static_cast<float>(t.max_highlight_brightness),
                                     t.texture.enabled ? detail::kShadowCandidate : std::uint8_t{0}};
   const detail::TexturePlanes texture_planes{background_sum_.ptr<float>(), noise_variance_.ptr<float>(), Width(),
                                              Height()};
@@ -399,7 +403,8 @@ PixelDistortion BackgroundModel::Evaluate(const cv::Vec3b& bgr, int x, int y) co
   d.alpha_hat = (raw.alpha - 1) / brightness_rms_.at<float>(y, x);
   d.cd_hat = d.cd / chromaticity_rms_.at<float>(y, x);
   const Thresholds& t = thresholds_;
-  if (d.cd_hat > t.tau_cd || d.alpha_hat < t.tau_alpha_dark || d.alpha < t.min_shadow_brightness)
+  if (d.cd_hat > t.tau_cd || d.alpha_hat < t.tau_alpha_dark || d.alpha < t.min_shadow_brightness ||
+      (d.alpha > t.max_highlight_brightness && d.alpha_hat >= t.tau_alpha_high))
     d.pixel_class = PixelClass::Foreground;
   else if (d.alpha_hat > t.tau_alpha_low && d.alpha_hat < t.tau_alpha_high)
     d.pixel_class = PixelClass::Background;

@@ -22,7 +22,8 @@ inline Distortions Distort(const KernelPlanes& p, std::ptrdiff_t i, float b, flo
 }
 
 inline bool IsForeground(const Distortions& d, const KernelThresholds& t) {
-  return (d.cd2 > t.cd2) | (d.alpha_hat < t.alpha_dark_hat) | (d.alpha < t.min_brightness);
+  return (d.cd2 > t.cd2) | (d.alpha_hat < t.alpha_dark_hat) | (d.alpha < t.min_brightness) |
+         ((d.alpha > t.max_brightness) & (d.alpha_hat >= t.alpha_high));
 }
 
 // 255 foreground, shadow_mark for a shadow (not foreground, alpha^ at or below tau_alpha_low), else 0.

@@ -26,6 +26,7 @@ struct KernelThresholds {
   float alpha_high;      // tau_alpha_high
   float alpha_dark_hat;  // tau_alpha_dark on alpha^ (-inf when unset)
   float min_brightness;  // dark-pixel rule on raw alpha
+  float max_brightness;  // bright-pixel rule on raw alpha (with alpha^ at or above alpha_high)
   // Mask value of a shadow candidate: 0 (shadow is background), or kShadowCandidate for the
   // texture test (shadow_texture.h) to resolve to 0 or 255.
   std::uint8_t shadow_mark;

@@ -13,7 +13,9 @@
 // so one set of global thresholds fits every pixel. The thresholds come from the training
 // frames' histograms of alpha^ and CD^ at a target detection rate r, and each pixel is:
 //   foreground  if CD^ > tau_CD, or alpha^ < tau_alpha_dark (a very dark pixel: the rule for
-//               dark pixels, whose chromaticity is unreliable and would read as shadow);
+//               dark pixels, whose chromaticity is unreliable and would read as shadow), or
+//               alpha above max_highlight_brightness with alpha^ >= tau_alpha_high (far brighter
+//               than light alone makes a surface: white soles on a dark floor);
 //   background  else if tau_alpha_low < alpha^ < tau_alpha_high;
 //   shadow      else if alpha^ < 0 (same chromaticity, darker);
 //   highlight   otherwise (same chromaticity, brighter).
@@ -41,6 +43,7 @@
 // vectorised, without a division, a square root or an allocation.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -82,6 +85,11 @@ struct ModelOptions {
   // The same rule in the paper's normalised units (tau_alpha_lo on alpha^), when given;
   // both apply (a pixel is foreground when either says so).
   std::optional<double> tau_alpha_dark;
+  // The rule for bright pixels, in raw brightness: a highlight brighter than this multiple of
+  // the background is foreground (the sidewalk clip's white soles are 1.2-1.8 times the floor;
+  // a lamp or the sun brightening a surface by half is rarer than an object that is lighter).
+  // Infinity: off.
+  double max_highlight_brightness = 1.5;
   TextureTest texture;
 };
 
@@ -92,6 +100,7 @@ struct Thresholds {
   double tau_alpha_high = 0;
   double tau_alpha_dark = 0;  // alpha^ below: foreground (the dark-pixel rule; -inf when unset)
   double min_shadow_brightness = 0;  // raw alpha below: foreground
+  double max_highlight_brightness = std::numeric_limits<double>::infinity();  // raw alpha above (a highlight): foreground
   // The training frames' typical values (the Gaussian model's for an image): the median of
   // |alpha^| and of CD^, against which Recalibrate compares a new video.
   double median_abs_alpha_hat = 0.6745;
