@@ -64,8 +64,9 @@ struct TextureTest {
   // channel sums) stays shadow untested: dark clothes dim a floor far more (the sidewalk clip's
   // black trousers keep 0.16-0.49 of it), while soft real shadows keep 0.84-0.97, and on
   // compressed video the floor's fine grain under such a faint shadow is too unstable for the
-  // test (it called them foreground). 1: every candidate tested.
-  double max_tested_gain = 0.7;
+  // test (it called them foreground). 0.7 lost 0.03 of F on synth's photo walks (grey clothes over
+  // grey), 0.8 0.01. 1: every candidate tested.
+  double max_tested_gain = 0.8;
 };
 
 struct ModelOptions {
