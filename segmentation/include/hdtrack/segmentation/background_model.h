@@ -13,7 +13,9 @@
 // so one set of global thresholds fits every pixel. The thresholds come from the training
 // frames' histograms of alpha^ and CD^ at a target detection rate r, and each pixel is:
 //   foreground  if CD^ > tau_CD, or alpha^ < tau_alpha_dark (a very dark pixel: the rule for
-//               dark pixels, whose chromaticity is unreliable and would read as shadow);
+//               dark pixels, whose chromaticity is unreliable and would read as shadow), or
+//               alpha above max_highlight_brightness with alpha^ >= tau_alpha_high (far brighter
+//               than light alone makes a surface: white soles on a dark floor);
 //   background  else if tau_alpha_low < alpha^ < tau_alpha_high;
 //   shadow      else if alpha^ < 0 (same chromaticity, darker);
 //   highlight   otherwise (same chromaticity, brighter).
@@ -31,7 +33,8 @@
 // the floor's texture, beta = 0 +- sigma. With n >= min_pixels and sigma <= max_beta_sigma
 // the candidate is a shadow if beta >= min_texture_kept, else foreground; otherwise (too few
 // candidates, or too little texture above the noise) the same test over a window twice as
-// wide (4 r + 1)^2, and if that cannot tell either, the colour test stands (shadow). beta is invariant to the
+// wide (4 r + 1)^2, and if that cannot tell either, the colour test stands (shadow). A faint
+// candidate (frame / background brightness at or above max_tested_gain) is not tested: shadow. beta is invariant to the
 // shadow's darkness. Only candidates are tested (runs of them along a row share per-column
 // sums), so a frame without shadow candidates costs nothing extra.
 //
@@ -40,6 +43,7 @@
 // vectorised, without a division, a square root or an allocation.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -56,6 +60,13 @@ struct TextureTest {
   double max_beta_sigma = 0.2;      // beta's noise above this: the test cannot tell, the pixel stays shadow
   double min_texture_kept = 0.5;    // beta at or above: shadow
   int min_pixels = 12;              // fewer candidates in the window: the pixel stays shadow
+  // A candidate keeping at least this share of the background's brightness (frame / background,
+  // channel sums) stays shadow untested: dark clothes dim a floor far more (the sidewalk clip's
+  // black trousers keep 0.16-0.49 of it), while soft real shadows keep 0.84-0.97, and on
+  // compressed video the floor's fine grain under such a faint shadow is too unstable for the
+  // test (it called them foreground). 0.7 lost 0.03 of F on synth's photo walks (grey clothes over
+  // grey), 0.8 0.01. 1: every candidate tested.
+  double max_tested_gain = 0.8;
 };
 
 struct ModelOptions {
@@ -75,6 +86,11 @@ struct ModelOptions {
   // The same rule in the paper's normalised units (tau_alpha_lo on alpha^), when given;
   // both apply (a pixel is foreground when either says so).
   std::optional<double> tau_alpha_dark;
+  // The rule for bright pixels, in raw brightness: a highlight brighter than this multiple of
+  // the background is foreground (the sidewalk clip's white soles are 1.2-1.8 times the floor;
+  // a lamp or the sun brightening a surface by half is rarer than an object that is lighter).
+  // Infinity: off.
+  double max_highlight_brightness = 1.5;
   TextureTest texture;
 };
 
@@ -85,6 +101,7 @@ struct Thresholds {
   double tau_alpha_high = 0;
   double tau_alpha_dark = 0;  // alpha^ below: foreground (the dark-pixel rule; -inf when unset)
   double min_shadow_brightness = 0;  // raw alpha below: foreground
+  double max_highlight_brightness = std::numeric_limits<double>::infinity();  // raw alpha above (a highlight): foreground
   // The training frames' typical values (the Gaussian model's for an image): the median of
   // |alpha^| and of CD^, against which Recalibrate compares a new video.
   double median_abs_alpha_hat = 0.6745;
