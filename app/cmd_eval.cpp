@@ -77,6 +77,7 @@ nlohmann::json ToJson(const Evaluation& e, const EvalArgs& args) {
                           {"has_person", f.has_person},
                           {"mpjpe_mm", number(f.mpjpe_mm)},
                           {"mpjpe_pelvis_aligned_mm", number(f.mpjpe_aligned_mm)}};
+    if (f.has_estimate) row["legs_swapped"] = f.legs_swapped;
     if (e.has_2d) row["error_px"] = number(f.error_px);
     frames.push_back(row);
   }
@@ -115,10 +116,12 @@ void PrintText(const Evaluation& e, const EvalArgs& args) {
     std::printf("2D error: mean %.2f px (sd %.2f), figure height %.1f px: %.2f %% of figure height\n",
                 e.error_px.mean, e.error_px.stddev, e.figure_height_px.mean, e.error_percent_of_height);
   if (args.per_frame) {
-    std::printf("%8s %10s %10s %15s%s\n", "frame", "status", "MPJPE mm", "aligned mm", e.has_2d ? "   2D px" : "");
+    std::printf("%8s %10s %10s %15s %5s%s\n", "frame", "status", "MPJPE mm", "aligned mm", "legs",
+                e.has_2d ? "   2D px" : "");
     for (const FrameEvaluation& f : e.frames) {
       const std::string status = f.estimate_status ? std::string(TrackStatusName(*f.estimate_status)) : "-";
-      std::printf("%8ld %10s %10.1f %15.1f", f.frame, status.c_str(), f.mpjpe_mm, f.mpjpe_aligned_mm);
+      const char* legs = !f.has_estimate ? "-" : f.legs_swapped ? "swap" : "ok";
+      std::printf("%8ld %10s %10.1f %15.1f %5s", f.frame, status.c_str(), f.mpjpe_mm, f.mpjpe_aligned_mm, legs);
       if (e.has_2d) std::printf(" %8.2f", f.error_px);
       std::printf("\n");
     }

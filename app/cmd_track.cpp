@@ -105,6 +105,7 @@ void ApplyTuning(const std::vector<std::string>& settings, TrackerOptions& optio
     else if (key == "polish_iterations") options.polish_iterations = as_int();
     else if (key == "polish_step") options.polish_step = value;
     else if (key == "mode_estimate") options.mode_estimate = value != 0;
+    else if (key == "mode_kernel_sigmas") options.mode_kernel_sigmas = value;
     else throw Error("--tune: unknown setting '" + key + "' (see core/tracker.h TrackerOptions)");
   }
 }

@@ -412,7 +412,7 @@ void Tracker::EstimateFromParticles() {
     for (int i = 0; i < n_; ++i) {
       z_ = coords_.col(i) - coords_.col(best);
       factor.solveInPlace(z_);
-      fitness[i] *= std::exp(-0.5 * z_.squaredNorm());
+      fitness[i] *= std::exp(-0.5 * z_.squaredNorm() / (options_.mode_kernel_sigmas * options_.mode_kernel_sigmas));
     }
     fitness /= fitness.sum();
     z_.resize(kMaxModelDims);

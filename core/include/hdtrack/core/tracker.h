@@ -104,6 +104,7 @@ struct TrackerOptions {
   // Gaussian kernel (one cluster-sigma) around the best sample. false: the
   // paper's weighted mean of all samples.
   bool mode_estimate = false;
+  double mode_kernel_sigmas = 1;       // the kernel's width in cluster sigmas
   // Recovery samples' fitness is multiplied by how likely the HMM makes their
   // Gaussian next relative to uniform, k L(j), clamped to [floor, 1] (beyond the
   // paper: a proper importance weight for samples not drawn from the dynamics,
