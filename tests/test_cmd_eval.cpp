@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -56,6 +58,37 @@ TEST(EvalCommand, PrintsFiguresAsTextAndJsonAndWritesAPlot) {
   EXPECT_EQ(json["per_frame"].size(), 30u);
   EXPECT_TRUE(json["per_frame"][10]["mpjpe_mm"].is_null());
   EXPECT_NEAR(json["parts"]["left_leg"]["mpjpe_mm"]["mean"].get<double>(), 25.0, 1e-3);
+}
+
+// Frames whose legs are exchanged (each leg's joints in the other's columns) are
+// counted and marked per frame, in the text table and the JSON.
+TEST(EvalCommand, MarksTheFramesWithTheLegsSwapped) {
+  test::TempDir dir;
+  const auto truth = WalkRows(20);
+  auto estimate = truth;
+  constexpr std::array<std::pair<Joint, Joint>, 4> kLegs = {{{Joint::LHip, Joint::RHip},
+                                                            {Joint::LKnee, Joint::RKnee},
+                                                            {Joint::LAnkle, Joint::RAnkle},
+                                                            {Joint::LToe, Joint::RToe}}};
+  for (int f = 5; f < 9; ++f)
+    for (auto [left, right] : kLegs) estimate[f].pose->col(J(left)).swap(estimate[f].pose->col(J(right)));
+  for (auto [name, rows] : std::initializer_list<std::pair<const char*, const std::vector<TrackRow>*>>{{"truth.csv", &truth}, {"track.csv", &estimate}}) {
+    TrackCsvWriter writer(dir / name);
+    for (const TrackRow& row : *rows) writer.Write(row);
+    writer.Close();
+  }
+  const std::string args = "eval --truth " + (dir / "truth.csv") + " --estimate " + (dir / "track.csv");
+  ASSERT_EQ(test::RunHdtrack(args + " --per-frame", dir / "text.log"), 0) << ReadAll(dir / "text.log");
+  const std::string text = ReadAll(dir / "text.log");
+  EXPECT_NE(text.find("legs swapped (left and right the wrong way round): 4 of 20 frames"), std::string::npos) << text;
+  ASSERT_EQ(test::RunHdtrack(args + " --json", dir / "json.log"), 0);
+  const auto json = nlohmann::json::parse(ReadAll(dir / "json.log"));
+  ASSERT_EQ(json["per_frame"].size(), 20u);
+  for (int f = 0; f < 20; ++f)
+    EXPECT_EQ(json["per_frame"][f]["legs_swapped"].get<bool>(), f >= 5 && f < 9) << "frame " << f;
+  int marked = 0;
+  for (std::size_t at = text.find(" swap\n"); at != std::string::npos; at = text.find(" swap\n", at + 1)) ++marked;
+  EXPECT_EQ(marked, 4) << text;
 }
 
 TEST(EvalCommand, BadTruthFileIsAnErrorNamingFileAndLine) {
