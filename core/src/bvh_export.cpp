@@ -2,7 +2,9 @@
 // Conventions and the fitting rules are described in bvh_export.h.
 #include "hdtrack/core/bvh_export.h"
 
+#include "hdtrack/core/atomic_file.h"
 #include "hdtrack/core/error.h"
+#include "hdtrack/core/stats.h"
 
 #include <Eigen/SVD>
 #include <algorithm>
@@ -156,12 +158,6 @@ Vector3d EulerZXY(const Matrix3d& r) {
 
 // Value equal to `angle` modulo 360 closest to `previous` (continuous curves in Blender).
 double Unwrap(double angle, double previous) { return angle - 360.0 * std::round((angle - previous) / 360.0); }
-
-double Median(std::vector<double> values) {
-  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), middle, values.end());
-  return *middle;
-}
 
 Vector3d ComponentMedian(const std::vector<Vector3d>& vectors) {
   Vector3d median;
@@ -426,10 +422,8 @@ void WriteBvh(const std::string& path, const Bvh& bvh) {
     for (auto it = children[j].rbegin(); it != children[j].rend(); ++it) stack.push_back(*it);
   }
 
-  const std::string partial = path + ".partial";
+  std::ostringstream out;
   {
-    std::ofstream out(partial, std::ios::binary);
-    if (!out) throw Error(path + ": cannot write BVH file");
     out << "HIERARCHY\n";
     WriteJoint(out, bvh, children, 0, 0);
     out << "MOTION\nFrames: " << bvh.num_frames << "\nFrame Time: " << FormatNumber(bvh.frame_time, 9) << "\n";
@@ -444,15 +438,8 @@ void WriteBvh(const std::string& path, const Bvh& bvh) {
       line += '\n';
       out << line;
     }
-    out.close();
-    if (!out) {
-      std::filesystem::remove(partial);
-      throw Error(path + ": error while writing BVH file");
-    }
   }
-  std::error_code error;
-  std::filesystem::rename(partial, path, error);
-  if (error) throw Error(path + ": cannot rename " + partial + ": " + error.message());
+  WriteFileAtomically(path, out.view());
 }
 
 void WriteBvh(const std::string& path, const PoseSequence& world_poses_mm, double fps, const BvhExportOptions& options) {
