@@ -36,6 +36,7 @@ TEST(TrackerOptionsCheck, RejectsEachBadValueNamingTheField) {
       {"heading_motion_pull", "2"}, {"placement_samples", "-1"},    {"polish_iterations", "-1"},
       {"polish_step", "0"},        {"stature_mm", "-5"},            {"stature_frames", "0"},
       {"default_stature_mm", "0"}, {"lost_confidence", "-0.5"},     {"lost_frames_to_restart", "0"},
+      {"mode_kernel_sigmas", "0"},
   };
   for (const BadValue& value : bad) {
     TrackerOptions options;
@@ -76,7 +77,7 @@ TEST(TrackerOptionTable, EveryFieldRoundTripsByName) {
     EXPECT_EQ(TrackerOptionText(options, field), TrackerOptionText(defaults, field)) << field.name;
   }
   // One entry per field of TrackerOptions (update the table with the struct).
-  EXPECT_EQ(names.size(), 37u);
+  EXPECT_EQ(names.size(), 38u);
 }
 
 TEST(TrackerOptionTable, SetsValuesAndNamesTheFieldInErrors) {

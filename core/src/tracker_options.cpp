@@ -28,7 +28,7 @@ bool TrackerOptions::IsValid(std::string* why) const {
          positive(c_spread, "c_spread") &&
          check.That(c_target_ess > 0 && c_target_ess <= 1, "c_target_ess", "must be in (0, 1]", c_target_ess) &&
          positive(c_fixed, "c_fixed") && non_negative(diffusion, "diffusion") && non_negative(momentum, "momentum") &&
-         share(recovery_prior_floor, "recovery_prior_floor") &&
+         share(recovery_prior_floor, "recovery_prior_floor") && positive(mode_kernel_sigmas, "mode_kernel_sigmas") &&
          check.That(start_iterations >= 0, "start_iterations", "must be >= 0", start_iterations) &&
          non_negative(start_offset_sigma_mm, "start_offset_sigma_mm") &&
          non_negative(offset_sigma_mm, "offset_sigma_mm") && non_negative(height_sigma_mm, "height_sigma_mm") &&
@@ -70,6 +70,7 @@ const std::array kFields = std::to_array<TrackerOptionField>({
     {"hmm_drift", &O::hmm_drift},
     {"momentum", &O::momentum},
     {"mode_estimate", &O::mode_estimate},
+    {"mode_kernel_sigmas", &O::mode_kernel_sigmas},
     {"recovery_prior_floor", &O::recovery_prior_floor},
     {"start_iterations", &O::start_iterations},
     {"start_offset_sigma_mm", &O::start_offset_sigma_mm},
