@@ -30,8 +30,10 @@ export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:log_path=$reports/asa
 export OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0
 export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
 status=0
-# The left-out suites are not built: their CTest placeholders are excluded.
-ctest --preset asan -j2 -E '^(test_app|test_render)_NOT_BUILT$' "$@" || status=$?
+# Suites not in the list are not built: their CTest placeholders (<suite>_NOT_BUILT, one per
+# suite, whatever suites are added later) are excluded; a listed suite that fails to build
+# has already stopped the script above.
+ctest --preset asan -j2 -E '_NOT_BUILT$' "$@" || status=$?
 if compgen -G "$reports/*" > /dev/null; then
   echo "sanitize.sh: sanitizer reports:" >&2
   for f in "$reports"/*; do echo "== $f" >&2; cat "$f" >&2; done
