@@ -315,7 +315,7 @@ Command RegisterTrack(CLI::App& app) {
                   "(chromaticity scatter per part, in pixels; 0 = binary silhouettes only)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  cli->add_option("--threads", args->silhouettes.threads, "Scoring threads (one OSMesa context each)")->capture_default_str();
+  cli->add_option("--threads", args->silhouettes.threads, "Scoring workers, one OSMesa context each (0 = one per hardware thread)")->capture_default_str();
   cli->add_option("--landmarks", args->landmarks, "Track 2D landmarks (frame,<joint>_u,<joint>_v,...) instead of "
                                                   "silhouettes; --video is then optional (overlay background)")
       ->check(CLI::ExistingFile);

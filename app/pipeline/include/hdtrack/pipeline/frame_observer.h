@@ -65,7 +65,7 @@ class FrameObserver {
 
 struct SilhouetteOptions {
   cv::Size score_size{160, 120};  // resolution silhouettes are compared at
-  int threads = 2;                // scoring workers (0 = one per hardware thread)
+  int threads = 0;                // scoring workers (0 = one per hardware thread)
   double colour_weight = 30;      // colour-layout term (0 = binary silhouettes only)
 
   bool IsValid(std::string* why) const;
