@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "hdtrack/core/video.h"
-#include "seg_scene.h"
+#include "seg_clip.h"
 #include "test_support.h"
 
 namespace hdtrack {
@@ -20,21 +20,7 @@ namespace {
 // A short clip: empty frames first, then the figure walking; MJPG AVI keeps it small and exact enough.
 // The truth masks go to DIR/truth/.
 std::string WriteClip(const test::TempDir& dir, int frames, int empty_frames) {
-  std::mt19937 rng(2);
-  const cv::Size size(160, 120);
-  const cv::Mat background = test::TexturedBackground(size, 4);
-  VideoWriter writer(dir / "clip.avi", 25, size);
-  std::filesystem::create_directories(dir / "truth");
-  for (int i = 0; i < frames; ++i) {
-    const bool figure = i >= empty_frames;
-    const test::Scene scene = test::MakeScene(background, rng, 2.0, figure, figure, {30 + 8 * i, 112}, 90);
-    writer.Write(scene.frame);
-    char name[32];
-    std::snprintf(name, sizeof name, "/%06d.png", i);
-    cv::imwrite(dir / "truth" + name, scene.truth);
-  }
-  writer.Close();
-  return writer.FinalPath();
+  return test::WriteWalkClip(dir.path().string(), frames, 2, [&](int i) { return i >= empty_frames; }, true);
 }
 
 TEST(SegCommand, WritesOneMaskPerFrameAndTheForegroundTable) {

@@ -13,7 +13,7 @@
 #include "hdtrack/segmentation/background_estimate.h"
 #include "hdtrack/segmentation/evaluation.h"
 #include "hdtrack/segmentation/segmenter.h"
-#include "seg_scene.h"
+#include "seg_clip.h"
 #include "test_support.h"
 #include "walking_bvh.h"
 
@@ -93,21 +93,7 @@ TEST(BackgroundEstimate, FrameSpecParsing) {
 
 // A clip whose figure walks in frames 0..figure_frames-1 and is gone after; truth masks in DIR/truth.
 std::string WriteClipEmptyAtTheEnd(const test::TempDir& dir, int frames, int figure_frames) {
-  std::mt19937 rng(8);
-  const cv::Size size(160, 120);
-  const cv::Mat background = test::TexturedBackground(size, 4);
-  VideoWriter writer(dir / "clip.avi", 25, size);
-  std::filesystem::create_directories(dir / "truth");
-  for (int i = 0; i < frames; ++i) {
-    const bool figure = i < figure_frames;
-    const test::Scene scene = test::MakeScene(background, rng, 2.0, figure, false, {30 + 8 * i, 112}, 90);
-    writer.Write(scene.frame);
-    char name[32];
-    std::snprintf(name, sizeof name, "/%06d.png", i);
-    cv::imwrite(dir / "truth" + name, scene.truth);
-  }
-  writer.Close();
-  return writer.FinalPath();
+  return test::WriteWalkClip(dir.path().string(), frames, 8, [&](int i) { return i < figure_frames; }, false);
 }
 
 double HorprasertF(const std::string& log_text) {
