@@ -55,6 +55,7 @@ struct TrackArgs {
   pipeline::SessionOptions session;
   pipeline::SilhouetteOptions silhouettes;
   std::string score_size;  // WIDTHxHEIGHT; empty: SilhouetteOptions' default
+  std::string root_score_size;  // WIDTHxHEIGHT, or "same"; empty: SilhouetteOptions' default
   std::optional<int> polish;  // default: TrackerOptions' for silhouettes, kLandmarkPolishIterations for landmarks
   double px_per_mm = 0;
   std::vector<double> origin_px = {0, 0};
@@ -127,9 +128,10 @@ void Report(const TrackArgs& args, const pipeline::TrackSession& session, double
   const double per_frame_ms = 1000.0 / counts.rows;
   std::snprintf(line, sizeof line,
                 "time per frame: decode %.2f ms, segmentation %.2f ms, scoring %.2f ms (%.0f candidates, "
-                "%.0f / s), rest of the tracker %.2f ms, output %.2f ms",
+                "%.0f / s; workers' CPU %.2f ms), rest of the tracker %.2f ms, output %.2f ms",
                 decode_seconds * per_frame_ms, timing.observe * per_frame_ms, timing.score * per_frame_ms,
                 double(timing.candidates) / counts.rows, timing.candidates / std::max(timing.score, 1e-9),
+                session.ScoringCpuSeconds() * per_frame_ms,
                 (timing.track - timing.score) * per_frame_ms, timing.output * per_frame_ms);
   if (args.timing)
     std::printf("%s\n", line);
@@ -157,6 +159,10 @@ int TrackSilhouettes(const TrackArgs& args) {
   const HierarchicalModel model = LoadTrackingModel(args);
   pipeline::SilhouetteOptions silhouettes = args.silhouettes;
   if (!args.score_size.empty()) silhouettes.score_size = ParseSize(args.score_size, "--score-size");
+  if (args.root_score_size == "same")
+    silhouettes.root_score_size = cv::Size(0, 0);
+  else if (!args.root_score_size.empty())
+    silhouettes.root_score_size = ParseSize(args.root_score_size, "--root-score-size");
   CheckOptions(silhouettes);
   seg::Segmenter segmenter = MakeSegmenterFrom(args.background, args.video, SegmenterOptionsFrom(args.background));
 
@@ -310,11 +316,23 @@ Command RegisterTrack(CLI::App& app) {
   const cv::Size default_score_size = pipeline::SilhouetteOptions{}.score_size;
   cli->add_option("--score-size", args->score_size, "Resolution silhouettes are compared at, WIDTHxHEIGHT")
       ->default_str(std::to_string(default_score_size.width) + "x" + std::to_string(default_score_size.height));
+  const cv::Size default_root_size = pipeline::SilhouetteOptions{}.root_score_size;
+  cli->add_option("--root-score-size", args->root_score_size,
+                  "Resolution the root particles are compared at, WIDTHxHEIGHT, or 'same' (= --score-size): "
+                  "coarse to fine, the refinement stays at --score-size")
+      ->default_str(default_root_size.area() > 0
+                        ? std::to_string(default_root_size.width) + "x" + std::to_string(default_root_size.height)
+                        : "same");
   cli->add_option("--colour-weight", args->silhouettes.colour_weight,
                   "Weight of the colour-layout term: each rendered body part should cover pixels of one colour "
                   "(chromaticity scatter per part, in pixels; 0 = binary silhouettes only)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  cli->add_option("--chord-tolerance", args->silhouettes.chord_tolerance_px,
+                  "Outline chord tolerance in scoring pixels: how far a scored silhouette's straight edges may "
+                  "cut inside the true cone-and-sphere outline (larger: fewer vertices, faster)")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 2.0));
   cli->add_option("--threads", args->silhouettes.threads, "Scoring workers, one OSMesa context each (0 = one per hardware thread)")->capture_default_str();
   cli->add_option("--landmarks", args->landmarks, "Track 2D landmarks (frame,<joint>_u,<joint>_v,...) instead of "
                                                   "silhouettes; --video is then optional (overlay background)")

@@ -149,6 +149,13 @@ TEST(PipelineOptionsCheck, RejectsEachBadValueNamingTheField) {
             "SilhouetteOptions::threads must be >= 0 (0 = one per hardware thread) (got -1)");
   EXPECT_EQ(reason(silhouettes([](auto& o) { o.colour_weight = -3; })),
             "SilhouetteOptions::colour_weight must be finite and >= 0 (got -3)");
+  EXPECT_EQ(reason(silhouettes([](auto& o) { o.root_score_size = {80, 4}; })),
+            "SilhouetteOptions::root_score_size must be 0x0 (= score_size) or at least 8x8 pixels (got 80x4)");
+  EXPECT_EQ(reason(silhouettes([](auto& o) { o.chord_tolerance_px = 0; })),
+            "SilhouetteOptions::chord_tolerance_px must be in (0, 2] scoring pixels (got 0)");
+  EXPECT_EQ(reason(silhouettes([](auto& o) { o.chord_tolerance_px = 2.5; })),
+            "SilhouetteOptions::chord_tolerance_px must be in (0, 2] scoring pixels (got 2.5)");
+  EXPECT_TRUE(silhouettes([](auto& o) { o.root_score_size = {80, 60}; }).IsValid(nullptr));
   EXPECT_TRUE(pipeline::SilhouetteOptions{}.IsValid(nullptr));
 }
 

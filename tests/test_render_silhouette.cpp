@@ -303,23 +303,25 @@ TEST_F(ScorerTest, EmptyForegroundCostsTheSilhouetteArea) {
 
 // Exact equality: the forked worker processes, the worker threads and one in-process
 // thread give the same costs for the same candidates, whatever the worker count and tiles.
-void ExpectSameCostsWhateverTheWorkers(const Camera& camera, const BodyShape& shape, const cv::Mat& foreground) {
+void ExpectSameCostsWhateverTheWorkers(const Camera& camera, const BodyShape& shape, const cv::Mat& foreground,
+                                       int width = 160, int height = 120, double tolerance_px = 0.1) {
   // 2300 candidates: more than one round trip through the worker processes' shared memory.
   const std::vector<Pose> candidates = test::CandidateBatch(2300, 21);
   using Options = SilhouetteScorer::Options;
-  SilhouetteScorer one(camera, shape, 160, 120, Options{.threads = 1, .processes = false, .tiles_x = 1, .tiles_y = 1});
+  SilhouetteScorer one(camera, shape, width, height,
+                       Options{.threads = 1, .processes = false, .tolerance_px = tolerance_px, .tiles_x = 1, .tiles_y = 1});
   one.SetForeground(foreground);
   std::vector<double> reference(candidates.size()), costs(candidates.size());
   one.Score(candidates, reference);
   EXPECT_FALSE(one.UsesProcesses());
   const Options configurations[] = {
-      {.threads = 2, .processes = false},
-      {.threads = 1},
-      {.threads = 2, .tiles_x = 3, .tiles_y = 5},
-      {.threads = 3},
+      {.threads = 2, .processes = false, .tolerance_px = tolerance_px},
+      {.threads = 1, .tolerance_px = tolerance_px},
+      {.threads = 2, .tolerance_px = tolerance_px, .tiles_x = 3, .tiles_y = 5},
+      {.threads = 3, .tolerance_px = tolerance_px},
   };
   for (const Options& options : configurations) {
-    SilhouetteScorer scorer(camera, shape, 160, 120, options);
+    SilhouetteScorer scorer(camera, shape, width, height, options);
     EXPECT_EQ(scorer.UsesProcesses(), options.processes);
     EXPECT_EQ(scorer.Threads(), options.threads);
     scorer.SetForeground(foreground);
@@ -341,6 +343,16 @@ void ExpectSameCostsWhateverTheWorkers(const Camera& camera, const BodyShape& sh
 
 TEST_F(ScorerTest, SameCostsWhateverTheWorkersAndTiles) {
   ExpectSameCostsWhateverTheWorkers(camera, shape, foreground);
+}
+
+// track's paths: the root particles' coarse scorer (--root-score-size 80x60) and the
+// default chord tolerance of track's scorers (0.5 px).
+TEST_F(ScorerTest, SameCostsWhateverTheWorkersAtTheRootParticlesCoarseResolution) {
+  ExpectSameCostsWhateverTheWorkers(camera, shape, foreground, 80, 60, 0.5);
+}
+
+TEST_F(ScorerTest, SameCostsWhateverTheWorkersAtTracksChordTolerance) {
+  ExpectSameCostsWhateverTheWorkers(camera, shape, foreground, 160, 120, 0.5);
 }
 
 TEST_F(ScorerTest, SameCostsWhateverTheWorkersWithLensDistortion) {

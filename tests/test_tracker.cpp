@@ -189,6 +189,50 @@ TEST_F(ProceduralWalkers, SameSeedSameTrackOtherSeedOtherTrack) {
   EXPECT_GT(differs, 1e-6);
 }
 
+// Forwards to `inner`, counting the candidates, with a root scorer of its own.
+class CountingScorer : public PoseScorer {
+ public:
+  CountingScorer(PoseScorer& inner, PoseScorer* root) : inner_(inner), root_(root) {}
+  void Score(std::span<const Pose> candidates, std::span<double> costs) override {
+    inner_.Score(candidates, costs);
+    scored += static_cast<long>(candidates.size());
+    ++batches;
+  }
+  PoseScorer& RootScorer() override { return root_ ? *root_ : *this; }
+  long scored = 0, batches = 0;
+
+ private:
+  PoseScorer& inner_;
+  PoseScorer* root_;
+};
+
+TEST_F(ProceduralWalkers, TheRootParticlesAreWeighedWithTheScorersRootScorer) {
+  const PoseSequence walk = UnseenWalk(6);
+  const ImageProjection projection = SideView160(walk);
+  LandmarkScorer landmarks(projection);
+  CountingScorer root(landmarks, nullptr), fine(landmarks, &root);
+  TrackerOptions options;
+  options.particles = 50;
+  options.stature_mm = kUnseenStatureMm;
+  Tracker tracker(*model_, options);
+  long tracker_scored = 0;
+  for (const Pose& pose : walk) {
+    Landmarks2d seen;
+    projection.ProjectPose(pose, seen);
+    landmarks.SetLandmarks(seen);
+    const TrackerFrame frame = tracker.Step(LandmarkObservation(landmarks, seen, kUnseenStatureMm), fine);
+    ASSERT_TRUE(frame.pose);
+    tracker_scored += frame.info.scored;
+  }
+  // Every root batch (the starting frame's 1 + start_iterations, then one a frame) went to the
+  // root scorer, all of the particles and nothing else; the refinement to the other.
+  const int root_batches = 1 + options.start_iterations + static_cast<int>(walk.size()) - 1;
+  EXPECT_EQ(root.batches, root_batches);
+  EXPECT_EQ(root.scored, static_cast<long>(root_batches) * options.particles);
+  EXPECT_GT(fine.scored, 0);
+  EXPECT_EQ(root.scored + fine.scored, tracker_scored);
+}
+
 TEST_F(ProceduralWalkers, NoPersonFramesThenTrackingResumes) {
   const GaitParams gait = RandomGait(9);
   const PoseSequence walk = SynthesizeWalk(gait, 70, 30);

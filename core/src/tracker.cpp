@@ -350,7 +350,7 @@ void Tracker::WeighParticles(PoseScorer& scorer) {
     model_.PoseFromRoot(coords_.col(i), scratch_pose_);
     ModelPoseToWorld(scratch_pose_, offsets_.col(i), headings_[i], candidates_[i]);
   }
-  scorer.Score(std::span<const Pose>(candidates_.data(), n_), std::span<double>(costs_.data(), n_));
+  scorer.RootScorer().Score(std::span<const Pose>(candidates_.data(), n_), std::span<double>(costs_.data(), n_));
   info_.scored += n_;
   info_.fitness_c = ComputeFitness(n_);
   if (options_.recovery_prior_floor < 1) {

@@ -19,7 +19,7 @@ constexpr int kFrameBatches[] = {250, 41, 41, 41, 41, 41, 41, 41, 41, 41, 41, 41
 constexpr int kOneBatch[] = {kBatch};
 
 void ScoreBatches(benchmark::State& state, int width, int height, bool distorted = false,
-                  std::span<const int> batches = kOneBatch, double colour_weight = 0) {
+                  std::span<const int> batches = kOneBatch, double colour_weight = 0, double tolerance_px = 0) {
   Camera camera = test::SideViewCamera();
   if (distorted) camera.distortion << -0.30, 0.10, 0.002, -0.001, 0;  // strong barrel distortion
   render::BodyShape shape;
@@ -30,6 +30,7 @@ void ScoreBatches(benchmark::State& state, int width, int height, bool distorted
   if (state.range(1) > 0) options.tiles_x = options.tiles_y = static_cast<int>(state.range(1));
   options.processes = state.range(2) == 0;
   options.colour_weight = colour_weight;
+  if (tolerance_px > 0) options.tolerance_px = tolerance_px;
   render::SilhouetteScorer scorer(camera, shape, width, height, options);
   scorer.SetForeground(foreground);
   if (colour_weight > 0) {  // a frame of per-pixel colour noise (the cost of the term does not depend on it)
@@ -75,6 +76,11 @@ void BM_SilhouetteScore_160x120_Colour(benchmark::State& state) { ScoreBatches(s
 void BM_SilhouetteScore_160x120_Frame_Colour(benchmark::State& state) {
   ScoreBatches(state, 160, 120, false, kFrameBatches, 10);
 }
+// The outline chord tolerance (Args: {tolerance in hundredths of a scoring pixel}, default
+// workers and tiles, processes): fewer vertices and triangles per body.
+void BM_SilhouetteScore_160x120_Tolerance(benchmark::State& state) {
+  ScoreBatches(state, 160, 120, false, kOneBatch, 0, static_cast<double>(state.range(3)) / 100);
+}
 
 // Args: {workers (0 = default 2), tiles per side (0 = default 4), 1 = worker threads instead of processes}.
 // /0/0/0 is the default configuration, the one the tracker uses.
@@ -96,6 +102,17 @@ BENCHMARK(BM_SilhouetteScore_160x120_Frame)
     ->Args({0, 0, 0})
     ->Args({0, 0, 1})
     ->Args({1, 0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_SilhouetteScore_160x120_Tolerance)
+    ->Args({0, 0, 0, 10})
+    ->Args({0, 0, 0, 25})
+    ->Args({0, 0, 0, 50})
+    ->Args({0, 0, 0, 100})
+    ->Args({1, 0, 1, 10})  // one worker thread: for callgrind (instruction counts)
+    ->Args({1, 0, 1, 25})
+    ->Args({1, 0, 1, 50})
+    ->Args({1, 0, 1, 100})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -14,14 +14,22 @@ namespace hdtrack::pipeline {
 
 // The smallest scoring resolution that still shows a limb.
 constexpr int kMinScoreSide = 8;
+// Beyond this a chord cuts visibly into a limb a few pixels wide.
+constexpr double kMaxChordTolerancePx = 2;
 
 bool SilhouetteOptions::IsValid(std::string* why) const {
   OptionsCheck check("SilhouetteOptions", why);
   return check.That(score_size.width >= kMinScoreSide && score_size.height >= kMinScoreSide, "score_size",
                     "must be at least 8x8 pixels", std::to_string(score_size.width) + "x" + std::to_string(score_size.height)) &&
+         check.That(root_score_size.area() == 0 ||
+                        (root_score_size.width >= kMinScoreSide && root_score_size.height >= kMinScoreSide),
+                    "root_score_size", "must be 0x0 (= score_size) or at least 8x8 pixels",
+                    std::to_string(root_score_size.width) + "x" + std::to_string(root_score_size.height)) &&
          check.That(threads >= 0, "threads", "must be >= 0 (0 = one per hardware thread)", threads) &&
          check.That(std::isfinite(colour_weight) && colour_weight >= 0, "colour_weight", "must be finite and >= 0",
-                    colour_weight);
+                    colour_weight) &&
+         check.That(std::isfinite(chord_tolerance_px) && chord_tolerance_px > 0 && chord_tolerance_px <= kMaxChordTolerancePx,
+                    "chord_tolerance_px", "must be in (0, 2] scoring pixels", chord_tolerance_px);
 }
 
 SilhouetteObserver::SilhouetteObserver(const Camera& camera, seg::Segmenter segmenter, const SilhouetteOptions& options)
@@ -29,6 +37,17 @@ SilhouetteObserver::SilhouetteObserver(const Camera& camera, seg::Segmenter segm
       options_(options) {
   CheckOptions(options_);
 }
+
+class SilhouetteObserver::CoarseToFine : public PoseScorer {
+ public:
+  CoarseToFine(PoseScorer& fine, PoseScorer& root) : fine_(fine), root_(root) {}
+  void Score(std::span<const Pose> candidates, std::span<double> costs) override { fine_.Score(candidates, costs); }
+  PoseScorer& RootScorer() override { return root_; }
+
+ private:
+  PoseScorer& fine_;
+  PoseScorer& root_;
+};
 
 SilhouetteObserver::~SilhouetteObserver() = default;
 
@@ -71,9 +90,18 @@ double SilhouetteObserver::ApparentHeightPerStature(const Tracker& tracker) cons
 
 void SilhouetteObserver::Start(double stature_mm) {
   segmenter_.Reset();  // the read-ahead's blob is not the first tracked frame's previous one
-  scorer_ = std::make_unique<render::SilhouetteScorer>(
-      camera_, render::BodyShape{.stature_mm = stature_mm, .ratios = {}}, options_.score_size.width, options_.score_size.height,
-      render::SilhouetteScorer::Options{.threads = options_.threads, .colour_weight = options_.colour_weight});
+  const render::BodyShape shape{.stature_mm = stature_mm, .ratios = {}};
+  const render::SilhouetteScorer::Options scorer_options{
+      .threads = options_.threads, .tolerance_px = options_.chord_tolerance_px, .colour_weight = options_.colour_weight};
+  coarse_to_fine_.reset();
+  root_scorer_.reset();
+  scorer_ = std::make_unique<render::SilhouetteScorer>(camera_, shape, options_.score_size.width,
+                                                       options_.score_size.height, scorer_options);
+  if (options_.root_score_size.area() > 0 && options_.root_score_size != options_.score_size) {
+    root_scorer_ = std::make_unique<render::SilhouetteScorer>(camera_, shape, options_.root_score_size.width,
+                                                              options_.root_score_size.height, scorer_options);
+    coarse_to_fine_ = std::make_unique<CoarseToFine>(*scorer_, *root_scorer_);
+  }
 }
 
 FrameObservation SilhouetteObserver::Observe(const FrameInput& frame, const Tracker& tracker) {
@@ -89,13 +117,22 @@ FrameObservation SilhouetteObserver::Observe(const FrameInput& frame, const Trac
   }
   scorer_->SetForeground(segmented.foreground);
   scorer_->SetColour(frame.image);  // (nothing but the checks with colour_weight 0)
+  if (root_scorer_) {
+    root_scorer_->SetForeground(segmented.foreground);
+    root_scorer_->SetColour(frame.image);
+  }
   observation.cost_scale = std::max(1, cv::countNonZero(scorer_->ScoringForeground()));
   return observation;
 }
 
 PoseScorer& SilhouetteObserver::Scorer() {
   if (!scorer_) throw Error("SilhouetteObserver: Scorer before Start");
+  if (coarse_to_fine_) return *coarse_to_fine_;
   return *scorer_;
+}
+
+double SilhouetteObserver::ScoringCpuSeconds() const {
+  return (scorer_ ? scorer_->WorkerCpuSeconds() : 0) + (root_scorer_ ? root_scorer_->WorkerCpuSeconds() : 0);
 }
 
 LandmarkObserver::LandmarkObserver(const ImageProjection& projection) : projection_(projection), scorer_(projection) {

@@ -27,15 +27,55 @@ void BvhOutput::Close() {
 }
 
 OverlayOutput::OverlayOutput(std::string path) : path_(std::move(path)) {}
-OverlayOutput::~OverlayOutput() = default;
+OverlayOutput::~OverlayOutput() { Stop(); }
 
 void OverlayOutput::Begin(const TrackStart& start) {
   if (!start.projection) throw Error(path_ + ": the overlay needs TrackStart::projection");
   fps_ = start.fps;
   stature_mm_ = start.stature_mm;
   projection_ = *start.projection;
-  if (start.camera)
-    renderer_ = std::make_unique<render::SilhouetteRenderer>(*start.camera, render::BodyShape{.stature_mm = stature_mm_, .ratios = {}});
+  if (start.camera) camera_ = *start.camera;
+  thread_ = std::thread([this] { Loop(); });
+}
+
+void OverlayOutput::Loop() {
+  try {
+    if (camera_)
+      renderer_ = std::make_unique<render::SilhouetteRenderer>(*camera_, render::BodyShape{.stature_mm = stature_mm_, .ratios = {}});
+    while (true) {
+      std::unique_lock lock(mutex_);
+      changed_.wait(lock, [&] { return closing_ || !queue_.empty(); });
+      if (queue_.empty()) break;  // closing, all drawn
+      auto [row, image] = std::move(queue_.front());
+      queue_.pop_front();
+      lock.unlock();
+      changed_.notify_all();  // room in the queue
+      Draw(row, image);
+    }
+    if (writer_) writer_->Close();
+  } catch (...) {
+    std::lock_guard lock(mutex_);
+    error_ = std::current_exception();
+    queue_.clear();
+  }
+  renderer_.reset();  // its context, on this thread
+  changed_.notify_all();
+}
+
+void OverlayOutput::ThrowIfFailed() {
+  if (!error_) return;
+  const std::exception_ptr e = error_;
+  error_ = nullptr;
+  std::rethrow_exception(e);
+}
+
+void OverlayOutput::Stop() {
+  {
+    std::lock_guard lock(mutex_);
+    closing_ = true;
+  }
+  changed_.notify_all();
+  if (thread_.joinable()) thread_.join();
 }
 
 // Figure colours of the overlay (BGR): tint and outline of the fitted silhouette.
@@ -44,6 +84,17 @@ constexpr double kOverlayTintAlpha = 0.3;
 
 void OverlayOutput::Write(const TrackRow& row, const cv::Mat& image) {
   if (image.empty()) return;
+  std::unique_lock lock(mutex_);
+  ThrowIfFailed();
+  if (!thread_.joinable()) throw Error(path_ + ": OverlayOutput::Write before Begin");
+  changed_.wait(lock, [&] { return queue_.size() < kQueuedFrames || error_; });
+  ThrowIfFailed();
+  queue_.emplace_back(row, image);  // the session hands over each image once (a clone of the frame)
+  lock.unlock();
+  changed_.notify_all();
+}
+
+void OverlayOutput::Draw(const TrackRow& row, const cv::Mat& image) {
   cv::Mat canvas = image.clone();
   if (row.pose) {
     if (renderer_) {
@@ -70,7 +121,9 @@ void OverlayOutput::Write(const TrackRow& row, const cv::Mat& image) {
 }
 
 void OverlayOutput::Close() {
-  if (writer_) writer_->Close();
+  Stop();
+  std::lock_guard lock(mutex_);
+  ThrowIfFailed();
 }
 
 void TrcOutput::Begin(const TrackStart& start) { writer_ = std::make_unique<TrcWriter>(path_, start.fps); }

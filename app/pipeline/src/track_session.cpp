@@ -39,17 +39,21 @@ void SessionOptions::Check() const { CheckOptions(*this); }
 // Forwards to the observer's scorer and adds up the time spent in it.
 class TrackSession::TimedScorer : public PoseScorer {
  public:
-  TimedScorer(PoseScorer& inner, SessionTiming& timing) : inner_(inner), timing_(timing) {}
+  TimedScorer(PoseScorer& inner, SessionTiming& timing) : inner_(inner), timing_(timing) {
+    if (&inner.RootScorer() != &inner) root_ = std::make_unique<TimedScorer>(inner.RootScorer(), timing);
+  }
   void Score(std::span<const Pose> candidates, std::span<double> costs) override {
     const auto start = Clock::now();
     inner_.Score(candidates, costs);
     timing_.score += Seconds(start);
     timing_.candidates += static_cast<long>(candidates.size());
   }
+  PoseScorer& RootScorer() override { return root_ ? *root_ : *this; }
 
  private:
   PoseScorer& inner_;
   SessionTiming& timing_;
+  std::unique_ptr<TimedScorer> root_;  // when the inner scorer has its own for the root particles
 };
 
 TrackSession::TrackSession(const HierarchicalModel& model, std::unique_ptr<FrameObserver> observer,

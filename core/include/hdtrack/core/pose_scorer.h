@@ -17,6 +17,10 @@ class PoseScorer {
   // Candidates are world poses in millimetres. Called on the hot path: no
   // allocation per call once warmed up.
   virtual void Score(std::span<const Pose> candidates, std::span<double> costs) = 0;
+  // The scorer the tracker weighs its root particles with (the whole-body samples
+  // before any refinement): a cheaper one on the same observation when the
+  // implementation has it (silhouettes at a coarser resolution), else this one.
+  virtual PoseScorer& RootScorer() { return *this; }
 };
 
 }  // namespace hdtrack

@@ -56,6 +56,8 @@ class FrameObserver {
   // The frame's observation; the scorer weighs candidates on this frame until the next call.
   virtual FrameObservation Observe(const FrameInput& frame, const Tracker& tracker) = 0;
   virtual PoseScorer& Scorer() = 0;
+  // CPU time the scorer's workers have used so far (s; 0 when it scores on the calling thread).
+  virtual double ScoringCpuSeconds() const { return 0; }
   // How rows are drawn (overlay): the projection, and the camera when the figure can be rendered.
   virtual const ImageProjection& Projection() const = 0;
   virtual const Camera* RenderCamera() const = 0;
@@ -65,8 +67,14 @@ class FrameObserver {
 
 struct SilhouetteOptions {
   cv::Size score_size{160, 120};  // resolution silhouettes are compared at
+  // Resolution the root particles are compared at (PoseScorer::RootScorer; the refinement,
+  // placement and polish stay at score_size): coarse to fine. Empty (0x0) = score_size.
+  cv::Size root_score_size{0, 0};
   int threads = 0;                // scoring workers (0 = one per hardware thread)
   double colour_weight = 30;      // colour-layout term (0 = binary silhouettes only)
+  // Outline chord tolerance in scoring pixels (render/outline.h): larger, fewer vertices and
+  // triangles per body (docs/BENCHMARKS.md, "Less work per frame").
+  double chord_tolerance_px = 0.5;
 
   bool IsValid(std::string* why) const;
 };
@@ -84,6 +92,7 @@ class SilhouetteObserver : public FrameObserver {
   void Start(double stature_mm) override;
   FrameObservation Observe(const FrameInput& frame, const Tracker& tracker) override;
   PoseScorer& Scorer() override;
+  double ScoringCpuSeconds() const override;
   const ImageProjection& Projection() const override { return projection_; }
   const Camera* RenderCamera() const override { return &camera_; }
   double DrawingStatureMm(const Tracker& tracker) const override { return tracker.StatureMm(); }
@@ -95,7 +104,11 @@ class SilhouetteObserver : public FrameObserver {
   ImageProjection projection_;
   seg::Segmenter segmenter_;
   SilhouetteOptions options_;
+  // Forwards to scorer_, root particles to root_scorer_ (when root_score_size differs).
+  class CoarseToFine;
   std::unique_ptr<render::SilhouetteScorer> scorer_;  // from Start (needs the stature)
+  std::unique_ptr<render::SilhouetteScorer> root_scorer_;
+  std::unique_ptr<CoarseToFine> coarse_to_fine_;
   ReadAheadCues cues_;
   bool first_stretch_over_ = false;
 };

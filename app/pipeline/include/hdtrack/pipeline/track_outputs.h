@@ -4,8 +4,13 @@
 // video, and for gait labs the OpenSim TRC markers and the sagittal joint angles (CSV and
 // plot). Rows come in frame order, smoothed; `track.json` (what the track was made with)
 // is written by WriteTrackInfo at the end.
+#include <condition_variable>
+#include <deque>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -82,12 +87,29 @@ class OverlayOutput : public TrackOutput {
   void Close() override;
 
  private:
+  // Drawing and encoding run on a thread of their own (off the frame loop: an HD frame
+  // costs milliseconds to draw and encode), fed through a queue of at most kQueuedFrames;
+  // its OSMesa context (the figure's silhouette) is made on that thread. An error there
+  // comes back from the next Write or from Close.
+  static constexpr size_t kQueuedFrames = 4;
+  void Loop();
+  void Draw(const TrackRow& row, const cv::Mat& image);
+  void Stop();
+  void ThrowIfFailed();
+
   std::string path_;
   double fps_ = 30, stature_mm_ = 0;
   std::optional<ImageProjection> projection_;
-  std::unique_ptr<render::SilhouetteRenderer> renderer_;
+  std::optional<Camera> camera_;
+  std::unique_ptr<render::SilhouetteRenderer> renderer_;  // the drawing thread's
   std::unique_ptr<VideoWriter> writer_;
   cv::Mat mask_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<std::pair<TrackRow, cv::Mat>> queue_;
+  bool closing_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;
 };
 
 // OpenSim marker file in Pose2Sim's TRC layout (core/trc_export.h).

@@ -101,6 +101,9 @@ class TrackSession {
   bool Stopped() const { return stopped_; }
   const SessionCounts& Counts() const { return counts_; }
   const SessionTiming& Timing() const { return timing_; }
+  // CPU time the observer's scoring workers have used so far (s): with Timing().score it
+  // tells how busy they kept the cores.
+  double ScoringCpuSeconds() const { return observer_->ScoringCpuSeconds(); }
   // The stature tracked with, once tracking started, when the observer reads statures
   // (silhouettes); empty with landmarks (the tracker estimates it from the first frames).
   const std::optional<StatureEstimate>& Stature() const { return stature_; }
