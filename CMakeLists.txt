@@ -61,7 +61,7 @@ set(HDTRACK_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared 
 include(GNUInstallDirs)
 # One version, from project(): the binary's --version and the CMake package.
 include(cmake/HdtrackLibrary.cmake)
-configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/include/hdtrack/core/version.h @ONLY)
+configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/include/hdtrack/core/util/version.h @ONLY)
 
 add_subdirectory(core)
 add_subdirectory(calibration)

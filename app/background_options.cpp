@@ -2,9 +2,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "hdtrack/core/atomic_file.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/log.h"
+#include "hdtrack/core/util/atomic_file.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/log.h"
 
 namespace hdtrack::app {
 

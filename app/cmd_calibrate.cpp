@@ -17,11 +17,11 @@
 #include "background_options.h"
 #include "command.h"
 #include "walk_camera.h"
-#include "hdtrack/core/atomic_file.h"
+#include "hdtrack/core/util/atomic_file.h"
 #include "hdtrack/calibration/calibrate.h"
 #include "hdtrack/calibration/point_pairs.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/log.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/log.h"
 
 namespace hdtrack::app {
 namespace {

@@ -1,6 +1,6 @@
 // hdtrack demo: the whole chain on built-in data, no arguments needed.
 //
-// Built-in data are procedural walkers (core/gait.h), exported as BVH so that
+// Built-in data are procedural walkers (core/model/gait.h), exported as BVH so that
 // every step runs through the same public commands a user runs:
 //   1. write training walks (several people and styles) and one held-out walker
 //   2. hdtrack train   on the training walks (or on --mocap files when given)
@@ -17,10 +17,10 @@
 #include <vector>
 
 #include "command.h"
-#include "hdtrack/core/bvh_export.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/log.h"
+#include "hdtrack/core/io/bvh_export.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/util/log.h"
 
 namespace hdtrack::app {
 namespace {

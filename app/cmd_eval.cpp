@@ -8,12 +8,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "command.h"
-#include "hdtrack/core/atomic_file.h"
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/joint_angles.h"
-#include "hdtrack/core/log.h"
-#include "hdtrack/core/metrics.h"
+#include "hdtrack/core/util/atomic_file.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/tracking/joint_angles.h"
+#include "hdtrack/core/util/log.h"
+#include "hdtrack/core/tracking/metrics.h"
 
 namespace hdtrack::app {
 namespace {
@@ -220,7 +220,7 @@ void WritePlot(const Evaluation& e, const std::string& path) {
   WriteImageAtomically(path, image);
 }
 
-// Joint angles (core/joint_angles.h): the mean absolute difference per angle.
+// Joint angles (core/tracking/joint_angles.h): the mean absolute difference per angle.
 nlohmann::json GaitAngleErrorsJson(const GaitAngleErrors& errors) {
   nlohmann::json json = {{"frames", errors.frames}};
   for (int a = 0; a < kNumGaitAngles; ++a)

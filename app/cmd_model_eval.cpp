@@ -7,9 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include "command.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/log.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/util/log.h"
 #include "mocap_input.h"
 
 namespace hdtrack::app {

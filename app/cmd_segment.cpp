@@ -17,12 +17,12 @@
 #include "background_options.h"
 #include "interrupt.h"
 #include "command.h"
-#include "hdtrack/core/atomic_file.h"
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/log.h"
-#include "hdtrack/core/track_csv.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/util/atomic_file.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/log.h"
+#include "hdtrack/core/io/track_csv.h"
+#include "hdtrack/core/io/video.h"
 #include "hdtrack/segmentation/evaluation.h"
 #include "hdtrack/segmentation/origin_cue.h"
 #include "hdtrack/segmentation/segmenter.h"
@@ -47,7 +47,7 @@ std::string FrameName(long frame) {
   return name;
 }
 
-// A mask at its final name is complete (core/atomic_file.h).
+// A mask at its final name is complete (core/util/atomic_file.h).
 void WriteImage(const fs::path& dir, long frame, const cv::Mat& image) {
   WriteImageAtomically((dir / FrameName(frame)).string(), image, {cv::IMWRITE_PNG_COMPRESSION, 1});
 }

@@ -3,7 +3,7 @@
 // filmed by a calibrated or placed camera over a background, written as video, truth CSV,
 // 2D landmarks, per-frame masks, the camera and the clean background.
 //
-// Placement: the motion stays where core/mocap.h puts it (ground z = 0, heading kept);
+// Placement: the motion stays where core/io/mocap.h puts it (ground z = 0, heading kept);
 // --stature-mm scales every coordinate by stature / clip stature about the world
 // origin (the ground stays at z = 0). --view places the camera (render/view_camera.h).
 // Same --seed, same frames: the procedural background, the surface texture and the
@@ -26,13 +26,13 @@
 #include "command.h"
 #include "hdtrack/calibration/walk_calibration.h"
 #include "interrupt.h"
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/log.h"
-#include "hdtrack/core/mocap.h"
-#include "hdtrack/core/projection.h"
-#include "hdtrack/core/track_csv.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/log.h"
+#include "hdtrack/core/io/mocap.h"
+#include "hdtrack/core/body/projection.h"
+#include "hdtrack/core/io/track_csv.h"
+#include "hdtrack/core/io/video.h"
 #include "hdtrack/render/shaded.h"
 #include "hdtrack/render/varied_body.h"
 #include "hdtrack/render/view_camera.h"

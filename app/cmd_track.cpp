@@ -12,15 +12,15 @@
 #include "background_options.h"
 #include "command.h"
 #include "gait_lab_outputs.h"
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/log.h"
-#include "hdtrack/core/options_check.h"
-#include "hdtrack/core/stature.h"
-#include "hdtrack/core/track_csv.h"
-#include "hdtrack/core/tracker_option_table.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/util/log.h"
+#include "hdtrack/core/util/options_check.h"
+#include "hdtrack/core/body/stature.h"
+#include "hdtrack/core/io/track_csv.h"
+#include "hdtrack/core/tracking/tracker_option_table.h"
+#include "hdtrack/core/io/video.h"
 #include "hdtrack/pipeline/track_session.h"
 #include "interrupt.h"
 #include "progress.h"
@@ -63,7 +63,7 @@ struct TrackArgs {
   std::vector<std::string> tune;  // --tune KEY=VALUE
 };
 
-// --tune KEY=VALUE: any TrackerOptions field by name (core/tracker_option_table.h).
+// --tune KEY=VALUE: any TrackerOptions field by name (core/tracking/tracker_option_table.h).
 void ApplyTuning(const std::vector<std::string>& settings, TrackerOptions& options) {
   for (const std::string& setting : settings) {
     const auto equals = setting.find('=');
@@ -332,8 +332,8 @@ Command RegisterTrack(CLI::App& app) {
   cli->add_option("--bvh", args->bvh, "BVH export of the tracked motion (loads in Blender)");
   AddGaitLabOptions(cli, args->gait_lab);
   cli->add_option("--tune", args->tune,
-                  "Any tracker setting, KEY=VALUE: a TrackerOptions field by name (core/tracker.h, "
-                  "core/tracker_option_table.h), repeatable");
+                  "Any tracker setting, KEY=VALUE: a TrackerOptions field by name (core/tracking/tracker.h, "
+                  "core/tracking/tracker_option_table.h), repeatable");
   cli->add_flag("--timing", args->timing, "Print where the time goes (also with --verbose)");
   return {cli, [args] { return RunTrack(*args); }};
 }

@@ -5,11 +5,11 @@
 #include <memory>
 
 #include "command.h"
-#include "hdtrack/core/augment.h"
-#include "hdtrack/core/body_build.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/log.h"
+#include "hdtrack/core/model/augment.h"
+#include "hdtrack/core/body/body_build.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/util/log.h"
 #include "mocap_input.h"
 
 namespace hdtrack::app {
@@ -134,14 +134,14 @@ Command RegisterTrain(CLI::App& app) {
       ->check(CLI::IsMember({"side", "front"}));
   cli->add_option("--augment", args->augment.copies,
                   "Varied copies of each clip to train on besides it: shoulders and hips wider, the trunk "
-                  "leaning, the upper back stooping (core/include/hdtrack/core/augment.h)")
+                  "leaning, the upper back stooping (core/include/hdtrack/core/model/augment.h)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cli->add_flag("--mirror", args->augment.mirror,
                 "Train on each clip's mirror image too (left and right exchanged), root node included");
   cli->add_option("--other-bodies", args->augment.other_bodies,
                   "Each captured walk also retargeted onto this many other people's builds found among the "
-                  "clips (bone lengths; core/include/hdtrack/core/body_build.h), root node included")
+                  "clips (bone lengths; core/include/hdtrack/core/body/body_build.h), root node included")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cli->add_flag("--augment-root", args->augment.root_too,

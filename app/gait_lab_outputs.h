@@ -1,7 +1,7 @@
 #pragma once
 // The files gait labs read, written beside the track (`hdtrack track`): an OpenSim
 // marker file (--trc) and the sagittal joint angles per frame as a CSV (--angles)
-// and a plot over time (--angles-plot). Formats: core/trc_export.h, core/joint_angles.h;
+// and a plot over time (--angles-plot). Formats: core/io/trc_export.h, core/tracking/joint_angles.h;
 // the writers are the pipeline's outputs (hdtrack/pipeline/track_outputs.h).
 #include <CLI/CLI.hpp>
 #include <string>

@@ -4,9 +4,9 @@
 #include <vector>
 
 #include "command.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/log.h"
-#include "hdtrack/core/version.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/log.h"
+#include "hdtrack/core/util/version.h"
 
 int main(int argc, char** argv) {
   using namespace hdtrack;

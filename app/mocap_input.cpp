@@ -2,10 +2,10 @@
 
 #include <set>
 
-#include "hdtrack/core/body_build.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/log.h"
-#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/body/body_build.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/log.h"
+#include "hdtrack/core/io/mocap.h"
 #include "progress.h"
 
 namespace hdtrack::app {

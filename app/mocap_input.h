@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "hdtrack/core/hierarchical_model.h"
+#include "hdtrack/core/model/hierarchical_model.h"
 
 namespace hdtrack::app {
 

@@ -4,7 +4,7 @@
 
 #include <cstdio>
 
-#include "hdtrack/core/log.h"
+#include "hdtrack/core/util/log.h"
 
 namespace hdtrack::app {
 

@@ -4,9 +4,9 @@
 #include <map>
 #include <vector>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/log.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/log.h"
+#include "hdtrack/core/io/video.h"
 #include "hdtrack/segmentation/head_foot.h"
 #include "progress.h"
 

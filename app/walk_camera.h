@@ -6,7 +6,7 @@
 
 #include "background_options.h"
 #include "hdtrack/calibration/walk_calibration.h"
-#include "hdtrack/core/camera.h"
+#include "hdtrack/core/body/camera.h"
 
 namespace hdtrack::app {
 

@@ -10,8 +10,8 @@ install(TARGETS ${hdtrack_libraries} EXPORT hdtrackTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(TARGETS hdtrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
-install(FILES ${PROJECT_BINARY_DIR}/generated/include/hdtrack/core/version.h
-  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hdtrack/core COMPONENT dev)
+install(FILES ${PROJECT_BINARY_DIR}/generated/include/hdtrack/core/util/version.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hdtrack/core/util COMPONENT dev)
 install(EXPORT hdtrackTargets NAMESPACE hdtrack:: DESTINATION ${HDTRACK_CMAKE_DIR} COMPONENT dev)
 export(EXPORT hdtrackTargets NAMESPACE hdtrack:: FILE ${PROJECT_BINARY_DIR}/hdtrackTargets.cmake)
 

@@ -1,35 +1,42 @@
-# core: skeleton, mocap I/O, camera model, eigenspace, mixture, HMM,
-# hierarchical model, tracker, metrics. Depends on no other hdtrack module.
+# core: the model of a walking person and everything that does not draw or segment.
+# Depends on no other hdtrack module. Sources and public headers are grouped alike
+# (src/<group>/x.cpp, include/hdtrack/core/<group>/x.h):
+#   body/      skeleton, camera, projection, body builds, stature
+#   io/        motion capture (BVH), BVH/TRC export, track CSVs, video, model files
+#   model/     eigenspace, mixture, HMM, hierarchical model, augmentation, procedural gait
+#   tracking/  tracker and its options, scorers' interfaces, smoother, metrics, joint angles
+#   util/      errors, log, statistics, atomic files, option checks
 add_library(hdtrack_core
-  src/skeleton.cpp
-  src/camera.cpp
-  src/log.cpp
-  src/video.cpp
-  src/eigenspace.cpp
-  src/mixture.cpp
-  src/hmm.cpp
-  src/hierarchical_model.cpp
-  src/model_file.cpp
-  src/bvh_parse.cpp
-  src/mocap.cpp
-  src/bvh_export.cpp
-  src/track_csv.cpp
-  src/trc_export.cpp
-  src/joint_angles.cpp
-  src/track_smoother.cpp
-  src/projection.cpp
-  src/metrics.cpp
-  src/landmark_scorer.cpp
-  src/tracker.cpp
-  src/tracker_options.cpp
-  src/gait.cpp
-  src/augment.cpp
-  src/body_build.cpp
-  src/stature.cpp
-  src/atomic_file.cpp
+  src/body/skeleton.cpp
+  src/body/camera.cpp
+  src/body/projection.cpp
+  src/body/body_build.cpp
+  src/body/stature.cpp
+  src/io/video.cpp
+  src/io/model_file.cpp
+  src/io/bvh_parse.cpp
+  src/io/mocap.cpp
+  src/io/bvh_export.cpp
+  src/io/track_csv.cpp
+  src/io/trc_export.cpp
+  src/model/eigenspace.cpp
+  src/model/mixture.cpp
+  src/model/hmm.cpp
+  src/model/hierarchical_model.cpp
+  src/model/gait.cpp
+  src/model/augment.cpp
+  src/tracking/joint_angles.cpp
+  src/tracking/track_smoother.cpp
+  src/tracking/metrics.cpp
+  src/tracking/landmark_scorer.cpp
+  src/tracking/tracker.cpp
+  src/tracking/tracker_options.cpp
+  src/util/log.cpp
+  src/util/atomic_file.cpp
 )
 hdtrack_public_library(hdtrack_core core)
 target_include_directories(hdtrack_core PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>)  # version.h
+target_include_directories(hdtrack_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)  # util/text_table.h
 target_link_libraries(hdtrack_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 target_include_directories(hdtrack_core PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(hdtrack_core PRIVATE nlohmann_json::nlohmann_json)

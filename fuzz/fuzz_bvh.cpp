@@ -2,7 +2,7 @@
 #include <string_view>
 
 #include "fuzz_input.h"
-#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/io/mocap.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace hdtrack;

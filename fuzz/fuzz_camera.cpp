@@ -1,6 +1,6 @@
 // camera.yml reader; a loaded camera projects and back-projects a point.
 #include "fuzz_input.h"
-#include "hdtrack/core/camera.h"
+#include "hdtrack/core/body/camera.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace hdtrack;

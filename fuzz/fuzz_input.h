@@ -9,7 +9,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 
 namespace hdtrack::fuzz {
 

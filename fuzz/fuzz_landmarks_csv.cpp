@@ -1,6 +1,6 @@
 // 2D landmarks CSV reader (track --landmarks, eval).
 #include "fuzz_input.h"
-#include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/io/track_csv.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string& path = hdtrack::fuzz::WriteInput(data, size, ".csv");

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fuzz_input.h"
-#include "hdtrack/core/hierarchical_model.h"
+#include "hdtrack/core/model/hierarchical_model.h"
 
 namespace {
 

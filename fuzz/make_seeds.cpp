@@ -4,13 +4,13 @@
 #include <fstream>
 #include <iostream>
 
-#include "hdtrack/core/bvh_export.h"
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/mocap.h"
-#include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/io/bvh_export.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/io/mocap.h"
+#include "hdtrack/core/io/track_csv.h"
 
 namespace fs = std::filesystem;
 using namespace hdtrack;

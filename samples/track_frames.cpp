@@ -7,10 +7,10 @@
 #include <memory>
 #include <string>
 
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/io/video.h"
 #include "hdtrack/pipeline/track_session.h"
 
 int main(int argc, char** argv) try {

@@ -15,8 +15,8 @@ fail() { echo "ci_install_check: FAIL: $*" >&2; exit 1; }
 
 echo "== install into $work/prefix"
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
-for f in bin/hdtrack lib/libhdtrack_core.a lib/libhdtrack_pipeline.a include/hdtrack/core/tracker.h \
-         include/hdtrack/pipeline/track_session.h include/hdtrack/core/version.h \
+for f in bin/hdtrack lib/libhdtrack_core.a lib/libhdtrack_pipeline.a include/hdtrack/core/tracking/tracker.h \
+         include/hdtrack/pipeline/track_session.h include/hdtrack/core/util/version.h \
          lib/cmake/hdtrack/hdtrackConfig.cmake lib/cmake/hdtrack/hdtrackTargets.cmake; do
   [ -e "$work/prefix/$f" ] || fail "not installed: $f"
 done

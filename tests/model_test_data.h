@@ -1,14 +1,14 @@
 #pragma once
 // Normalised training clips for model tests from the procedural walker
-// (core/gait.h): each clip a different random person and style, walking along
+// (core/model/gait.h): each clip a different random person and style, walking along
 // +x, re-centred on the pelvis (the convention of real training poses), with
 // 2 mm measurement noise so no node's data is exactly low-rank.
 #include <random>
 #include <string>
 #include <vector>
 
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/hierarchical_model.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/model/hierarchical_model.h"
 
 namespace hdtrack::test {
 

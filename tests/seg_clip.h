@@ -9,7 +9,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/io/video.h"
 #include "seg_scene.h"
 
 namespace hdtrack::test {

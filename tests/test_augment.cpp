@@ -1,10 +1,10 @@
-// Training-data augmentation (core/augment.h): what each variation moves, and that
+// Training-data augmentation (core/model/augment.h): what each variation moves, and that
 // bones keep their lengths.
 #include <gtest/gtest.h>
 
-#include "hdtrack/core/augment.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/model/augment.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/mocap.h"
 #include "walk_poses.h"
 
 namespace hdtrack {

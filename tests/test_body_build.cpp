@@ -1,15 +1,15 @@
-// People in the training data (core/body_build.h): builds, bodies, retargeting onto another
-// build, and where each node's variance lies; the robust stature (core/stature.h).
+// People in the training data (core/body/body_build.h): builds, bodies, retargeting onto another
+// build, and where each node's variance lies; the robust stature (core/body/stature.h).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
 
-#include "hdtrack/core/augment.h"
-#include "hdtrack/core/body_build.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/mocap.h"
-#include "hdtrack/core/stature.h"
+#include "hdtrack/core/model/augment.h"
+#include "hdtrack/core/body/body_build.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/mocap.h"
+#include "hdtrack/core/body/stature.h"
 #include "test_support.h"
 #include "walk_poses.h"
 

@@ -1,8 +1,8 @@
 // core/bvh_export: fitted canonical skeleton, written and read back with our own
 // reader and forward kinematics.
-#include "hdtrack/core/bvh_export.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/io/bvh_export.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/mocap.h"
 #include "test_support.h"
 
 #include <gtest/gtest.h>

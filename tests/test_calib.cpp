@@ -15,8 +15,8 @@
 #include "hdtrack/calibration/point_pairs.h"
 #include "hdtrack/calibration/tsai.h"
 #include "hdtrack/calibration/zhang.h"
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/util/error.h"
 #include "test_support.h"
 
 namespace hdtrack::calib {

@@ -6,8 +6,8 @@
 #include <opencv2/core/eigen.hpp>
 #include <vector>
 
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/util/error.h"
 #include "test_support.h"
 
 namespace hdtrack {

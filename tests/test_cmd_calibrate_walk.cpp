@@ -5,7 +5,7 @@
 #include <fstream>
 
 #include "hdtrack/calibration/walk_calibration.h"
-#include "hdtrack/core/camera.h"
+#include "hdtrack/core/body/camera.h"
 #include "test_support.h"
 #include "walking_bvh.h"
 

@@ -7,8 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/io/track_csv.h"
 #include "test_support.h"
 
 namespace hdtrack {

@@ -11,10 +11,10 @@
 #include <set>
 #include <sstream>
 
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/mocap.h"
-#include "hdtrack/core/track_csv.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/io/mocap.h"
+#include "hdtrack/core/io/track_csv.h"
+#include "hdtrack/core/io/video.h"
 #include "hdtrack/render/silhouette.h"
 #include "hdtrack/render/varied_body.h"
 #include "test_support.h"
@@ -43,7 +43,7 @@ double MaxAbsDifference(const Pose& a, const Pose& b) { return (a - b).cwiseAbs(
 // between two landmarks (within a frame, and each pelvis to the first frame's) equals
 // the raw BVH distance times the file's unit (rigid placement), the walking direction
 // keeps the BVH's (BVH z -> world x, BVH x -> world y), the ground is z = 0, and it
-// equals core/mocap.h's clip exactly.
+// equals core/io/mocap.h's clip exactly.
 void ExpectTruthIsTheForwardKinematics(const std::string& bvh_path, double mm_per_unit, int bvh_frames_per_output,
                                        int frames) {
   test::TempDir dir;

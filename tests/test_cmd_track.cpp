@@ -13,13 +13,13 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/joint_angles.h"
-#include "hdtrack/core/mocap.h"
-#include "hdtrack/core/projection.h"
-#include "hdtrack/core/track_csv.h"
-#include "hdtrack/core/trc_export.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/tracking/joint_angles.h"
+#include "hdtrack/core/io/mocap.h"
+#include "hdtrack/core/body/projection.h"
+#include "hdtrack/core/io/track_csv.h"
+#include "hdtrack/core/io/trc_export.h"
 #include "test_support.h"
 
 namespace hdtrack {

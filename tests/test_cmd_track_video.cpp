@@ -11,11 +11,11 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/metrics.h"
-#include "hdtrack/core/mocap.h"
-#include "hdtrack/core/track_csv.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/tracking/metrics.h"
+#include "hdtrack/core/io/mocap.h"
+#include "hdtrack/core/io/track_csv.h"
+#include "hdtrack/core/io/video.h"
 #include "test_support.h"
 
 namespace hdtrack {

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "hdtrack/core/hierarchical_model.h"
+#include "hdtrack/core/model/hierarchical_model.h"
 #include "test_support.h"
 
 namespace hdtrack {

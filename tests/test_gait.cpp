@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "hdtrack/core/gait.h"
+#include "hdtrack/core/model/gait.h"
 
 namespace hdtrack {
 namespace {

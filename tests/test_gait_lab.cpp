@@ -1,5 +1,5 @@
 // The files gait labs read: the OpenSim marker file (TRC, Pose2Sim's layout) and
-// the sagittal joint angles (core/joint_angles.h), through the library and through
+// the sagittal joint angles (core/tracking/joint_angles.h), through the library and through
 // `hdtrack track --trc --angles --angles-plot`, `hdtrack eval --truth-angles`.
 #include <gtest/gtest.h>
 
@@ -8,14 +8,14 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "hdtrack/core/bvh_export.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/joint_angles.h"
-#include "hdtrack/core/mocap.h"
-#include "hdtrack/core/projection.h"
-#include "hdtrack/core/trc_export.h"
+#include "hdtrack/core/io/bvh_export.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/tracking/joint_angles.h"
+#include "hdtrack/core/io/mocap.h"
+#include "hdtrack/core/body/projection.h"
+#include "hdtrack/core/io/trc_export.h"
 #include "test_support.h"
 
 namespace hdtrack {

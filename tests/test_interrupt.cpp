@@ -14,11 +14,11 @@
 #include <thread>
 #include <unistd.h>
 
-#include "hdtrack/core/bvh_export.h"
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/track_csv.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/io/bvh_export.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/io/track_csv.h"
+#include "hdtrack/core/io/video.h"
 #include "test_support.h"
 
 namespace hdtrack {

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/metrics.h"
-#include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/tracking/metrics.h"
+#include "hdtrack/core/io/track_csv.h"
 #include "test_support.h"
 
 namespace hdtrack {

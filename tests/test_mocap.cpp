@@ -1,7 +1,7 @@
 // core/mocap: BVH parsing and forward kinematics against hand-computed positions,
 // malformed files, every real BVH in ../shared/data/mocap, units, heading, resampling.
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/mocap.h"
 #include "test_support.h"
 
 #include <gtest/gtest.h>

@@ -16,11 +16,11 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "hdtrack/core/eigenspace.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/hmm.h"
-#include "hdtrack/core/mixture.h"
+#include "hdtrack/core/model/eigenspace.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/model/hmm.h"
+#include "hdtrack/core/model/mixture.h"
 #include "model_test_data.h"
 #include "test_support.h"
 

@@ -8,11 +8,11 @@
 #include <fstream>
 #include <set>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/mocap.h"
-#include "hdtrack/core/tracker_option_table.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/io/mocap.h"
+#include "hdtrack/core/tracking/tracker_option_table.h"
 #include "hdtrack/pipeline/track_session.h"
 #include "test_support.h"
 

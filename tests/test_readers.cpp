@@ -10,11 +10,11 @@
 
 #include "hdtrack/calibration/calibrate.h"
 #include "hdtrack/calibration/point_pairs.h"
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/mocap.h"
-#include "hdtrack/core/track_csv.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/mocap.h"
+#include "hdtrack/core/io/track_csv.h"
+#include "hdtrack/core/io/video.h"
 #include "test_support.h"
 
 namespace hdtrack {

@@ -2,8 +2,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/gait.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/model/gait.h"
 #include "hdtrack/render/overlay.h"
 #include "hdtrack/render/shaded.h"
 #include "hdtrack/render/silhouette.h"

@@ -8,7 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 #include "hdtrack/render/body_model.h"
 #include "hdtrack/render/mesh.h"
 #include "hdtrack/render/outline.h"

@@ -12,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 #include "scoring_workers.h"
 #include "walk_poses.h"
 

@@ -9,9 +9,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/video.h"
 #include "hdtrack/segmentation/background_model.h"
 #include "hdtrack/segmentation/components.h"
 #include "hdtrack/segmentation/evaluation.h"

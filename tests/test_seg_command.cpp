@@ -8,7 +8,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/io/video.h"
 #include "seg_clip.h"
 #include "test_support.h"
 

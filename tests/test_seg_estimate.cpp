@@ -8,8 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/video.h"
 #include "hdtrack/segmentation/background_estimate.h"
 #include "hdtrack/segmentation/evaluation.h"
 #include "hdtrack/segmentation/segmenter.h"

@@ -2,7 +2,7 @@
 
 #include <set>
 
-#include "hdtrack/core/skeleton.h"
+#include "hdtrack/core/body/skeleton.h"
 
 namespace hdtrack {
 

@@ -1,5 +1,5 @@
-// One of each helper: the median and quantile (core/stats.h), the atomic write
-// (core/atomic_file.h), and the one stature of a pose sequence (core/mocap.h StatureMm),
+// One of each helper: the median and quantile (core/util/stats.h), the atomic write
+// (core/util/atomic_file.h), and the one stature of a pose sequence (core/io/mocap.h StatureMm),
 // which the tracker's model stature uses.
 #include <gtest/gtest.h>
 
@@ -8,13 +8,13 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "hdtrack/core/atomic_file.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/mocap.h"
-#include "hdtrack/core/stats.h"
-#include "hdtrack/core/tracker.h"
+#include "hdtrack/core/util/atomic_file.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/io/mocap.h"
+#include "hdtrack/core/util/stats.h"
+#include "hdtrack/core/tracking/tracker.h"
 #include "test_support.h"
 
 namespace hdtrack {

@@ -4,9 +4,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/track_csv.h"
-#include "hdtrack/core/track_smoother.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/track_csv.h"
+#include "hdtrack/core/tracking/track_smoother.h"
 #include "test_support.h"
 
 namespace hdtrack {

@@ -2,12 +2,12 @@
 // the condensation, HMM guidance and hierarchical refinement are tested here.
 #include <gtest/gtest.h>
 
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/landmark_scorer.h"
-#include "hdtrack/core/metrics.h"
-#include "hdtrack/core/mocap.h"
-#include "hdtrack/core/tracker.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/tracking/landmark_scorer.h"
+#include "hdtrack/core/tracking/metrics.h"
+#include "hdtrack/core/io/mocap.h"
+#include "hdtrack/core/tracking/tracker.h"
 #include "test_support.h"
 
 namespace hdtrack {
@@ -104,7 +104,7 @@ TEST(LandmarkScorer, PerspectiveOriginStandsOnTheGround) {
   EXPECT_NEAR(origin->z(), 0.53 * gait.stature_mm, 1e-9);
 }
 
-// A model of procedural walkers (core/gait.h): runs without the shared data.
+// A model of procedural walkers (core/model/gait.h): runs without the shared data.
 class ProceduralWalkers : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {

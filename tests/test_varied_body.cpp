@@ -5,7 +5,7 @@
 #include <Eigen/Geometry>
 #include <set>
 
-#include "hdtrack/core/gait.h"
+#include "hdtrack/core/model/gait.h"
 #include "hdtrack/render/shaded.h"
 #include "hdtrack/render/varied_body.h"
 #include "walk_poses.h"

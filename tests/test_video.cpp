@@ -4,8 +4,8 @@
 #include <fstream>
 #include <opencv2/imgproc.hpp>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/video.h"
 #include "test_support.h"
 
 namespace hdtrack {

@@ -6,7 +6,7 @@
 #include <random>
 
 #include "hdtrack/calibration/walk_calibration.h"
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 
 namespace hdtrack {
 namespace {

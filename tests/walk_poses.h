@@ -1,14 +1,14 @@
 #pragma once
-// Walking poses (core/gait.h's procedural walker, no mocap file needed) and a
+// Walking poses (core/model/gait.h's procedural walker, no mocap file needed) and a
 // standard side camera for the render tests and benchmarks.
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <vector>
 
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/skeleton.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/body/skeleton.h"
 
 namespace hdtrack::test {
 

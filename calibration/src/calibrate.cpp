@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <numeric>
 
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 
 namespace hdtrack::calib {
 namespace {

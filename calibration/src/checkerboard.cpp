@@ -6,7 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 
 namespace hdtrack::calib {
 

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 
 namespace hdtrack::calib {
 

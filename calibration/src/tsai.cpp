@@ -5,8 +5,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "hdtrack/core/stats.h"
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/stats.h"
+#include "hdtrack/core/util/error.h"
 #include "tsai_linear.h"
 #include "tsai_refine.h"
 
@@ -119,7 +119,7 @@ TsaiResult CalibrateTsai(const std::vector<View>& views, const TsaiIntrinsics& s
     sxs.push_back(in.sx);
   }
   TsaiIntrinsics shared = start;
-  shared.f_mm = MidpointMedian(fs);  // the views' shared intrinsics (core/stats.h)
+  shared.f_mm = MidpointMedian(fs);  // the views' shared intrinsics (core/util/stats.h)
   shared.kappa1 = MidpointMedian(kappas);
   shared.sx = result.sx_refined ? MidpointMedian(sxs) : start.sx;
   for (int v = 0; v < num_views; ++v) poses[v].translation.z() *= shared.f_mm / per_view[v].f_mm;

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 
 namespace hdtrack::calib::detail {
 namespace {

@@ -5,7 +5,7 @@
 #include <unsupported/Eigen/AutoDiff>
 #include <unsupported/Eigen/NonLinearOptimization>
 
-#include "hdtrack/core/camera.h"
+#include "hdtrack/core/body/camera.h"
 #include "lm_functor.h"
 
 namespace hdtrack::calib::detail {

@@ -10,7 +10,7 @@
 #include <unsupported/Eigen/NumericalDiff>
 
 #include "hdtrack/calibration/tsai.h"
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 #include "lm_functor.h"
 #include "tsai_linear.h"
 

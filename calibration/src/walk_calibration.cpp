@@ -8,8 +8,8 @@
 #include <unsupported/Eigen/NonLinearOptimization>
 #include <unsupported/Eigen/NumericalDiff>
 
-#include "hdtrack/core/stats.h"
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/stats.h"
+#include "hdtrack/core/util/error.h"
 #include "lm_functor.h"
 
 namespace hdtrack::calib {
@@ -31,7 +31,7 @@ Eigen::Matrix3d AttitudeRotation(double pitch, double roll) {
   return r;
 }
 
-// core/stats.h's median, 0 for no values (the fit's fallbacks expect a number).
+// core/util/stats.h's median, 0 for no values (the fit's fallbacks expect a number).
 double Median(std::vector<double> v) { return v.empty() ? 0 : hdtrack::Median(std::move(v)); }
 
 // The camera model of the fit: centre (0, 0, h), principal point c, focal f.

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 
 namespace hdtrack::render::gl {
 

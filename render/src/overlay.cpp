@@ -4,8 +4,8 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/mocap.h"
 
 namespace hdtrack::render {
 namespace {

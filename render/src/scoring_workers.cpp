@@ -18,7 +18,7 @@
 #include <string>
 
 #include "gl.h"
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 #include "polygon_gl.h"
 
 namespace hdtrack::render {

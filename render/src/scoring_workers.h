@@ -27,7 +27,7 @@
 #include <thread>
 #include <vector>
 
-#include "hdtrack/core/skeleton.h"
+#include "hdtrack/core/body/skeleton.h"
 #include "hdtrack/render/body_model.h"
 #include "hdtrack/render/outline.h"
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "gl.h"
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 #include "hdtrack/render/mesh.h"
 
 namespace hdtrack::render {

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "gl.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/log.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/log.h"
 #include "hdtrack/render/outline.h"
 #include "polygon_gl.h"
 #include "scoring_workers.h"

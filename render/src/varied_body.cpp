@@ -115,7 +115,7 @@ class VariedBodyBuilder {
   }
 
   // From behind the heel to beyond the toes, its sole near the ground under a level foot for
-  // ankles 0.028-0.039 stature high (CMU, Bandai Namco, core/gait.h's walker).
+  // ankles 0.028-0.039 stature high (CMU, Bandai Namco, core/model/gait.h's walker).
   void Shoe(const Eigen::Vector3d& ankle, const Eigen::Vector3d& toe, const Eigen::Vector3d& knee, BodyPiece piece) {
     const Eigen::Vector3d along = Unit(toe - ankle, frame_.forward);
     Eigen::Vector3d up = knee - ankle;

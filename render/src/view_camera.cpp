@@ -5,8 +5,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/mocap.h"
 
 namespace hdtrack::render {
 namespace {

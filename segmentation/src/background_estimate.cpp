@@ -1,4 +1,4 @@
-#include "hdtrack/core/atomic_file.h"
+#include "hdtrack/core/util/atomic_file.h"
 #include "hdtrack/segmentation/background_estimate.h"
 
 #include <algorithm>
@@ -12,8 +12,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/video.h"
 
 namespace hdtrack::seg {
 namespace {

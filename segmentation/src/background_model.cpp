@@ -10,7 +10,7 @@
 
 #include "classify_kernel.h"
 #include "shadow_texture.h"
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 
 namespace hdtrack::seg {
 namespace {

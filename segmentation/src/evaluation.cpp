@@ -1,6 +1,6 @@
 #include "hdtrack/segmentation/evaluation.h"
 
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 
 namespace hdtrack::seg {
 

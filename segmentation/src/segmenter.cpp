@@ -4,9 +4,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/log.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/log.h"
+#include "hdtrack/core/io/video.h"
 
 namespace hdtrack::seg {
 namespace fs = std::filesystem;

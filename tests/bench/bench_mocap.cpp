@@ -1,6 +1,6 @@
 // Mocap import speed: parsing and converting one Bandai Namco walk (about 0.3 MB,
 // 273 frames x 150 channels), and the whole shared mocap folder.
-#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/io/mocap.h"
 
 #include <benchmark/benchmark.h>
 

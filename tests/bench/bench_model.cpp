@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <random>
 
-#include "hdtrack/core/gait.h"
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/mocap.h"
+#include "hdtrack/core/model/gait.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/io/mocap.h"
 
 namespace {
 

@@ -20,7 +20,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "annotation_eval.h"
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/error.h"
 
 namespace hdtrack::annotate {
 namespace {

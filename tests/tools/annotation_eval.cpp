@@ -11,8 +11,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/metrics.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/tracking/metrics.h"
 
 namespace hdtrack::annotate {
 namespace {

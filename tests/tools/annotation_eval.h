@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/track_csv.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/io/track_csv.h"
 
 namespace hdtrack::annotate {
 

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/mocap.h"
-#include "hdtrack/core/options_check.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/io/mocap.h"
+#include "hdtrack/core/util/options_check.h"
 #include "hdtrack/render/body_model.h"
 #include "hdtrack/render/silhouette.h"
 #include "hdtrack/segmentation/origin_cue.h"

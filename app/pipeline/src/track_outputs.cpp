@@ -6,10 +6,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "hdtrack/core/atomic_file.h"
-#include "hdtrack/core/bvh_export.h"
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/log.h"
+#include "hdtrack/core/util/atomic_file.h"
+#include "hdtrack/core/io/bvh_export.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/log.h"
 #include "hdtrack/render/overlay.h"
 #include "hdtrack/render/silhouette.h"
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <deque>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/options_check.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/options_check.h"
 
 namespace hdtrack::pipeline {
 namespace {

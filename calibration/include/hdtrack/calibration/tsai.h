@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "hdtrack/calibration/point_pairs.h"
-#include "hdtrack/core/camera.h"
+#include "hdtrack/core/body/camera.h"
 
 namespace hdtrack::calib {
 

@@ -36,7 +36,7 @@
 
 #include <Eigen/Core>
 
-#include "hdtrack/core/camera.h"
+#include "hdtrack/core/body/camera.h"
 
 namespace hdtrack::calib {
 

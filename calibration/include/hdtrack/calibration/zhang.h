@@ -6,7 +6,7 @@
 
 #include "hdtrack/calibration/point_pairs.h"
 #include "hdtrack/calibration/tsai.h"
-#include "hdtrack/core/camera.h"
+#include "hdtrack/core/body/camera.h"
 
 namespace hdtrack::calib {
 

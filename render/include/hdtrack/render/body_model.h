@@ -6,7 +6,7 @@
 #include <array>
 #include <string_view>
 
-#include "hdtrack/core/skeleton.h"
+#include "hdtrack/core/body/skeleton.h"
 
 namespace hdtrack::render {
 
@@ -26,7 +26,7 @@ struct BodyRatios {
   double hip_girdle = 0.050;       // radius of the l_hip - r_hip cone (hip width ~ 0.19 stature)
   double shoulder_girdle = 0.034;  // radius of the l_shoulder - r_shoulder cone
   double neck = 0.028;
-  // Head sphere centred on the `head` landmark, which core/mocap.h and core/gait.h
+  // Head sphere centred on the `head` landmark, which core/io/mocap.h and core/model/gait.h
   // place at the head's centre (about 0.94 of stature), so the sphere reaches the stature.
   double head_radius = 0.06;
 };

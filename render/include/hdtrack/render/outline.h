@@ -20,7 +20,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "hdtrack/core/camera.h"
+#include "hdtrack/core/body/camera.h"
 #include "hdtrack/render/body_model.h"
 
 namespace hdtrack::render {

@@ -4,8 +4,8 @@
 // skeleton in a panel beside it. All draw into BGR CV_8UC3 images, anti-aliased lines.
 #include <opencv2/core.hpp>
 
-#include "hdtrack/core/projection.h"
-#include "hdtrack/core/skeleton.h"
+#include "hdtrack/core/body/projection.h"
+#include "hdtrack/core/body/skeleton.h"
 #include "hdtrack/render/palette.h"
 
 namespace hdtrack::render {

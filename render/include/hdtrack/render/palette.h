@@ -4,7 +4,7 @@
 #include <array>
 #include <opencv2/core.hpp>
 
-#include "hdtrack/core/skeleton.h"
+#include "hdtrack/core/body/skeleton.h"
 #include "hdtrack/render/mesh.h"
 
 namespace hdtrack::render {

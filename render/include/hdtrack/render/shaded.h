@@ -22,7 +22,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 
-#include "hdtrack/core/camera.h"
+#include "hdtrack/core/body/camera.h"
 #include "hdtrack/render/body_model.h"
 #include "hdtrack/render/palette.h"
 

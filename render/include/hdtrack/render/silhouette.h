@@ -17,8 +17,8 @@
 #include <opencv2/core.hpp>
 #include <span>
 
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/pose_scorer.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/tracking/pose_scorer.h"
 #include "hdtrack/render/body_model.h"
 #include "hdtrack/render/outline.h"
 

@@ -7,7 +7,7 @@
 // model does not have. The joints are the pose's: only the surface differs.
 #include <string>
 
-#include "hdtrack/core/skeleton.h"
+#include "hdtrack/core/body/skeleton.h"
 #include "hdtrack/render/mesh.h"
 #include "hdtrack/render/palette.h"
 

@@ -9,7 +9,7 @@
 // the pelvis track:
 //   side         axis = d turned +90 degrees about z (walking along +x the camera sits
 //                at -y and looks along +y, so the person moves to the right, as in
-//                core/projection.h's parallel side view);
+//                core/body/projection.h's parallel side view);
 //   front        axis = -d (the person walks towards the camera);
 //   oblique:DEG  axis rotated from side towards front by DEG (0 = side, 90 = front).
 // The principal point is the image centre, square pixels, no distortion. The focal
@@ -24,8 +24,8 @@
 #include <string>
 #include <string_view>
 
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/skeleton.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/body/skeleton.h"
 
 namespace hdtrack::render {
 

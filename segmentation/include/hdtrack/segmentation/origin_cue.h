@@ -20,8 +20,8 @@
 
 #include <Eigen/Core>
 
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/skeleton.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/body/skeleton.h"
 #include "hdtrack/segmentation/blob.h"
 
 namespace hdtrack::seg {

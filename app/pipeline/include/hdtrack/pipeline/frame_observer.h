@@ -2,7 +2,7 @@
 // What a frame tells the tracker (track_session.h): its observation (person or not, origin
 // cue, stature reading, cost scale) and the scorer that weighs candidate poses on it. Two
 // observers: SilhouetteObserver (Horprasert segmentation, seg::EstimateOrigin, the OSMesa
-// silhouette scorer) and LandmarkObserver (2D landmarks, core/landmark_scorer.h).
+// silhouette scorer) and LandmarkObserver (2D landmarks, core/tracking/landmark_scorer.h).
 #include <memory>
 #include <optional>
 #include <string>
@@ -11,13 +11,13 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/landmark_scorer.h"
-#include "hdtrack/core/observation.h"
-#include "hdtrack/core/pose_scorer.h"
-#include "hdtrack/core/projection.h"
-#include "hdtrack/core/skeleton.h"
-#include "hdtrack/core/tracker.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/tracking/landmark_scorer.h"
+#include "hdtrack/core/tracking/observation.h"
+#include "hdtrack/core/tracking/pose_scorer.h"
+#include "hdtrack/core/body/projection.h"
+#include "hdtrack/core/body/skeleton.h"
+#include "hdtrack/core/tracking/tracker.h"
 #include "hdtrack/segmentation/segmenter.h"
 
 namespace hdtrack::render {

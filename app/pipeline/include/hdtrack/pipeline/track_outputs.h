@@ -11,13 +11,13 @@
 
 #include <opencv2/core.hpp>
 
-#include "hdtrack/core/camera.h"
-#include "hdtrack/core/joint_angles.h"
-#include "hdtrack/core/projection.h"
-#include "hdtrack/core/stature.h"
-#include "hdtrack/core/track_csv.h"
-#include "hdtrack/core/trc_export.h"
-#include "hdtrack/core/video.h"
+#include "hdtrack/core/body/camera.h"
+#include "hdtrack/core/tracking/joint_angles.h"
+#include "hdtrack/core/body/projection.h"
+#include "hdtrack/core/body/stature.h"
+#include "hdtrack/core/io/track_csv.h"
+#include "hdtrack/core/io/trc_export.h"
+#include "hdtrack/core/io/video.h"
 
 namespace hdtrack::render {
 class SilhouetteRenderer;
@@ -55,7 +55,7 @@ class CsvOutput : public TrackOutput {
   TrackCsvWriter writer_;
 };
 
-// A BVH of a canonical skeleton fitted to the whole track (core/bvh_export.h); poses are
+// A BVH of a canonical skeleton fitted to the whole track (core/io/bvh_export.h); poses are
 // kept until Close (432 bytes a frame). Not written, with a warning, when no row has a pose.
 class BvhOutput : public TrackOutput {
  public:
@@ -90,7 +90,7 @@ class OverlayOutput : public TrackOutput {
   cv::Mat mask_;
 };
 
-// OpenSim marker file in Pose2Sim's TRC layout (core/trc_export.h).
+// OpenSim marker file in Pose2Sim's TRC layout (core/io/trc_export.h).
 class TrcOutput : public TrackOutput {
  public:
   explicit TrcOutput(std::string path) : path_(std::move(path)) {}
@@ -103,7 +103,7 @@ class TrcOutput : public TrackOutput {
   std::unique_ptr<TrcWriter> writer_;
 };
 
-// Hip, knee and ankle flexion and trunk lean per frame (core/joint_angles.h): a CSV and/or
+// Hip, knee and ankle flexion and trunk lean per frame (core/tracking/joint_angles.h): a CSV and/or
 // a PNG plot over time (either path may be empty).
 class GaitAnglesOutput : public TrackOutput {
  public:

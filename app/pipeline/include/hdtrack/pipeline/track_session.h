@@ -5,8 +5,8 @@
 //                origin cue, OSMesa scorer) or 2D landmarks (observers.h);
 //   read-ahead -> the first frames are held (at most ReadAheadOptions::max_frames) while
 //                they give the walking direction and the stature, then tracked;
-//   tracker   -> core/tracker.h, one Step per frame;
-//   smoother  -> fixed-lag smoothing of the rows (core/track_smoother.h);
+//   tracker   -> core/tracking/tracker.h, one Step per frame;
+//   smoother  -> fixed-lag smoothing of the rows (core/tracking/track_smoother.h);
 //   outputs   -> any of CSV, BVH, overlay, TRC, joint angles (track_outputs.h).
 // Each part beyond the tracker can be left out (ReadAheadOptions::enabled, smooth = 0,
 // no outputs). With neither read-ahead nor smoothing every Push returns its own row.
@@ -20,11 +20,11 @@
 
 #include <opencv2/core.hpp>
 
-#include "hdtrack/core/hierarchical_model.h"
-#include "hdtrack/core/stature.h"
-#include "hdtrack/core/track_csv.h"
-#include "hdtrack/core/track_smoother.h"
-#include "hdtrack/core/tracker.h"
+#include "hdtrack/core/model/hierarchical_model.h"
+#include "hdtrack/core/body/stature.h"
+#include "hdtrack/core/io/track_csv.h"
+#include "hdtrack/core/tracking/track_smoother.h"
+#include "hdtrack/core/tracking/tracker.h"
 #include "hdtrack/pipeline/frame_observer.h"
 #include "hdtrack/pipeline/track_outputs.h"
 
@@ -32,7 +32,7 @@ namespace hdtrack::pipeline {
 
 // The frames held before tracking starts: the walking direction from the origin cues of
 // the first stretch with a person, readings of the stature from every frame showing the
-// whole person (core/stature.h).
+// whole person (core/body/stature.h).
 struct ReadAheadOptions {
   bool enabled = true;
   int heading_frames = 30;             // frames of the first stretch with a person
