@@ -18,6 +18,7 @@ add_executable(hdtrack
   walk_camera.cpp
   cmd_calibrate.cpp
   cmd_demo.cpp
+  flag_names.cpp
 )
 target_link_libraries(hdtrack PRIVATE hdtrack_pipeline hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

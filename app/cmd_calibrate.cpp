@@ -16,6 +16,7 @@
 
 #include "background_options.h"
 #include "command.h"
+#include "flag_names.h"
 #include "walk_camera.h"
 #include "hdtrack/core/util/atomic_file.h"
 #include "hdtrack/calibration/calibrate.h"
@@ -183,7 +184,7 @@ int RunFromVideo(const CalibrateOptions& o) {
     j["focal_px"] = c.focal_px;
     j["hfov_deg"] = c.hfov_deg;
     j["focal_estimated"] = c.focal_estimated;
-    j["focal_note"] = c.focal_note;
+    j["focal_note"] = WithFlagNames(c.focal_note);
     j["focal_relative_error"] = c.focal_relative_error;
     j["height_error_mm"] = c.height_error_mm;
     j["pitch_error_deg"] = c.pitch_error_deg;

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "command.h"
+#include "flag_names.h"
 #include "hdtrack/core/util/error.h"
 #include "hdtrack/core/util/log.h"
 #include "hdtrack/core/util/version.h"
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
     try {
       return command.run();
     } catch (const Error& e) {
-      std::fprintf(stderr, "hdtrack %s: error: %s\n", command.cli->get_name().c_str(), e.what());
+      std::fprintf(stderr, "hdtrack %s: error: %s\n", command.cli->get_name().c_str(), app::WithFlagNames(e.what()).c_str());
       return 1;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "hdtrack %s: internal error: %s\n", command.cli->get_name().c_str(), e.what());

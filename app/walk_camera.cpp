@@ -8,6 +8,7 @@
 #include "hdtrack/core/util/log.h"
 #include "hdtrack/core/io/video.h"
 #include "hdtrack/segmentation/head_foot.h"
+#include "flag_names.h"
 #include "progress.h"
 
 namespace hdtrack::app {
@@ -62,7 +63,7 @@ void ReportResult(const calib::WalkCalibration& c, const calib::WalkCalibrationO
               options.stature_mm, stature_given ? " (given)" : " (not given: an assumed adult's, give --stature-mm)",
               c.walking_height_mm, options.walking_height_per_stature);
   std::printf("  focal length %.1f px (horizontal field of view %.1f deg): %s\n", c.focal_px, c.hfov_deg,
-              c.focal_note.c_str());
+              WithFlagNames(c.focal_note).c_str());
   std::printf("  height %.0f mm (+- %.0f), pitch %.2f deg down (+- %.2f), roll %.2f deg (+- %.2f)\n", c.height_mm,
               c.height_error_mm, c.pitch_deg, c.pitch_error_deg, c.roll_deg, c.roll_error_deg);
   std::printf("  fit: head/foot RMS %.2f px; height above the floor RMS %.0f mm (spread %.1f %% of the walking "

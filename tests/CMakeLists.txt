@@ -1,5 +1,16 @@
-# One GoogleTest executable per module (test_<module>_*.cpp), registered with CTest,
-# and one Google Benchmark executable, hdtrack_bench (bench/bench_*.cpp).
+# The tests mirror the modules: tests/<module>/ (core, render, segmentation, calibration,
+# app) holds the test_<subject>.cpp files of that module, and each folder builds one
+# GoogleTest executable named after the module (test_core, test_render, test_seg,
+# test_calib, test_app). Three suites have an executable of their own: test_readers
+# (tests/core/: bad input for every reader, core's and calibration's point files and
+# boards), test_pipeline and test_real_clip (tests/app/: the pipeline library; the
+# sidewalk clip with the annotation tools). A module's folder may drive the module
+# through its hdtrack command (test_seg runs `hdtrack segment`, so the sanitizer's
+# suites, scripts/sanitize.sh, keep covering it); tests/app/ holds the other commands'.
+# Shared helpers (test_support.h, ...) stay in tests/, on every suite's include path;
+# tests/bench/ is one Google Benchmark executable, hdtrack_bench (bench_*.cpp);
+# tests/tools/ the annotation tools, tests/data/ their data. Every executable is built
+# in the build's tests/ folder (build/release/tests/test_core, ...).
 include(GoogleTest)
 
 function(hdtrack_add_test_suite name)
@@ -14,53 +25,53 @@ function(hdtrack_add_test_suite name)
 endfunction()
 
 hdtrack_add_test_suite(test_core
-  test_skeleton.cpp
-  test_camera.cpp
-  test_video.cpp
-  test_model.cpp
-  test_mocap.cpp
-  test_bvh_export.cpp
-  test_track_csv.cpp
-  test_metrics.cpp
-  test_tracker.cpp
-  test_gait.cpp
-  test_augment.cpp
-  test_body_build.cpp
-  test_stats.cpp
+  core/test_skeleton.cpp
+  core/test_camera.cpp
+  core/test_video.cpp
+  core/test_model.cpp
+  core/test_mocap.cpp
+  core/test_bvh_export.cpp
+  core/test_track_csv.cpp
+  core/test_metrics.cpp
+  core/test_tracker.cpp
+  core/test_gait.cpp
+  core/test_augment.cpp
+  core/test_body_build.cpp
+  core/test_stats.cpp
 )
 target_link_libraries(test_core PRIVATE hdtrack_core nlohmann_json::nlohmann_json)
 
 # The tracking pipeline library (app/pipeline) and the options checks.
 hdtrack_add_test_suite(test_pipeline
-  test_pipeline.cpp
+  app/test_pipeline.cpp
 )
 target_link_libraries(test_pipeline PRIVATE hdtrack_pipeline)
 
 hdtrack_add_test_suite(test_calib
-  test_calib.cpp
-  test_walk_calibration.cpp
+  calibration/test_calib.cpp
+  calibration/test_walk_calibration.cpp
 )
 target_link_libraries(test_calib PRIVATE hdtrack_calibration)
 
 hdtrack_add_test_suite(test_render
-  test_render_silhouette.cpp
-  test_render_shaded.cpp
-  test_render_workers.cpp
-  test_varied_body.cpp
+  render/test_render_silhouette.cpp
+  render/test_render_shaded.cpp
+  render/test_render_workers.cpp
+  render/test_varied_body.cpp
 )
 target_link_libraries(test_render PRIVATE hdtrack_render)
-# test_render_workers.cpp drives the scorer's private worker processes directly.
+# render/test_render_workers.cpp drives the scorer's private worker processes directly.
 target_include_directories(test_render PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
 
 hdtrack_add_test_suite(test_app
-  test_cmd_eval.cpp
-  test_cmd_track.cpp
-  test_cmd_track_video.cpp
-  test_cmd_train.cpp
-  test_cmd_synth.cpp
-  test_gait_lab.cpp
-  test_interrupt.cpp
-  test_cmd_calibrate_walk.cpp
+  app/test_cmd_eval.cpp
+  app/test_cmd_track.cpp
+  app/test_cmd_track_video.cpp
+  app/test_cmd_train.cpp
+  app/test_cmd_synth.cpp
+  app/test_gait_lab.cpp
+  app/test_interrupt.cpp
+  app/test_cmd_calibrate_walk.cpp
 )
 target_link_libraries(test_app PRIVATE hdtrack_core hdtrack_render hdtrack_calibration nlohmann_json::nlohmann_json)
 
@@ -77,9 +88,9 @@ target_include_directories(hdtrack_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(hdtrack_bench PRIVATE HDTRACK_SHARED_DATA="${HDTRACK_SHARED_DATA}")
 
 hdtrack_add_test_suite(test_seg
-  test_seg.cpp
-  test_seg_command.cpp
-  test_seg_estimate.cpp
+  segmentation/test_seg.cpp
+  segmentation/test_seg_command.cpp
+  segmentation/test_seg_estimate.cpp
 )
 target_link_libraries(test_seg PRIVATE hdtrack_segmentation nlohmann_json::nlohmann_json)
 
@@ -90,7 +101,7 @@ target_include_directories(hdtrack_mog2_rate PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # Bad input for every reader (camera, BVH, CSVs, point files, videos, boards).
 hdtrack_add_test_suite(test_readers
-  test_readers.cpp
+  core/test_readers.cpp
 )
 target_link_libraries(test_readers PRIVATE hdtrack_core hdtrack_calibration)
 
@@ -103,7 +114,7 @@ add_executable(hdtrack_annotate tools/annotate.cpp)
 target_link_libraries(hdtrack_annotate PRIVATE hdtrack_annotation_eval CLI11::CLI11)
 
 hdtrack_add_test_suite(test_real_clip
-  test_real_clip.cpp
+  app/test_real_clip.cpp
 )
 target_link_libraries(test_real_clip PRIVATE hdtrack_annotation_eval hdtrack_segmentation)
 target_compile_definitions(test_real_clip PRIVATE

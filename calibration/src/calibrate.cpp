@@ -103,9 +103,9 @@ std::size_t GroundView(const BoardSet& boards, const std::string& ground) {
       if (!match) continue;
       for (std::size_t v = 0; v < boards.view_image.size(); ++v)
         if (boards.view_image[v] == i) return v;
-      throw Error("--ground " + ground + ": no board in that image (" + boards.detections[i].reason + ")");
+      throw Error("GroundView(ground) " + ground + ": no board in that image (" + boards.detections[i].reason + ")");
     }
-  throw Error("--ground " + ground + ": not one of the --images");
+  throw Error("GroundView(ground) " + ground + ": not one of the boards' images");
 }
 
 }  // namespace hdtrack::calib

@@ -15,7 +15,7 @@ BoardSize ParseBoardSize(const std::string& text) {
   char x = 0, extra = 0;
   if (std::sscanf(text.c_str(), "%d%c%d%c", &b.columns, &x, &b.rows, &extra) != 3 || (x != 'x' && x != 'X') ||
       b.columns < 2 || b.rows < 2)
-    throw Error("--board '" + text + "': expected inner corners as WxH, e.g. 9x6 (each at least 2)");
+    throw Error("ParseBoardSize(text) '" + text + "': expected inner corners as WxH, e.g. 9x6 (each at least 2)");
   return b;
 }
 

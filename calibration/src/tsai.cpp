@@ -201,12 +201,12 @@ TsaiIntrinsics ParseSensor(const std::string& text, int width, int height) {
       v.push_back(std::stod(field, &used));
       if (field.find_first_not_of(" \t", used) != std::string::npos) throw std::invalid_argument(field);
     } catch (const std::exception&) {
-      throw Error("--sensor '" + text + "': '" + field + "' is not a number (expected Ncx,Nfx,dx,dy,dpx,dpy)");
+      throw Error("ParseSensor(text) '" + text + "': '" + field + "' is not a number (expected Ncx,Nfx,dx,dy,dpx,dpy)");
     }
   }
-  if (v.size() != 6) throw Error("--sensor '" + text + "': expected 6 values Ncx,Nfx,dx,dy,dpx,dpy");
+  if (v.size() != 6) throw Error("ParseSensor(text) '" + text + "': expected 6 values Ncx,Nfx,dx,dy,dpx,dpy");
   for (double x : v)
-    if (!(x > 0)) throw Error("--sensor '" + text + "': every value must be positive");
+    if (!(x > 0)) throw Error("ParseSensor(text) '" + text + "': every value must be positive");
   TsaiIntrinsics s;
   s.ncx = v[0];
   s.nfx = v[1];

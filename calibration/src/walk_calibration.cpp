@@ -284,13 +284,13 @@ WalkCalibration CalibrateFromWalk(const std::vector<WalkObservation>& observatio
     }
     result.focal_note = note;
   } else {
-    result.focal_note = "fixed by --hfov";
+    result.focal_note = "fixed by WalkCalibrationOptions::hfov_deg";
   }
   result.focal_estimated = free_focal;
   if (!free_focal) {
     if (!options.hfov_deg) {
       char note[160];
-      std::snprintf(note, sizeof note, "; assumed a phone camera's %.1f degree horizontal field of view (give --hfov)",
+      std::snprintf(note, sizeof note, "; assumed a phone camera's %.1f degree horizontal field of view (give WalkCalibrationOptions::hfov_deg)",
                     options.fallback_hfov_deg);
       result.focal_note += note;
     }

@@ -59,7 +59,7 @@ double ParseViewAngle(std::string_view view) {
     const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), angle);
     if (ec == std::errc() && end == number.data() + number.size() && angle >= 0 && angle <= 90) return angle;
   }
-  throw Error("--view '" + std::string(view) + "': expected side, front or oblique:DEG with DEG in 0..90");
+  throw Error("ParseViewAngle(view) '" + std::string(view) + "': expected side, front or oblique:DEG with DEG in 0..90");
 }
 
 ViewPlacement PlaceViewCamera(double angle_deg, std::span<const Pose> poses, int width, int height, double stature,
@@ -103,8 +103,8 @@ ViewPlacement PlaceViewCamera(double angle_deg, std::span<const Pose> poses, int
       return placement;
     }
   }
-  throw Error("--view: cannot place a camera that keeps the whole walk in a " + std::to_string(width) + "x" +
-              std::to_string(height) + " image (use --frames to render part of it, or give --camera)");
+  throw Error("PlaceViewCamera: cannot place a camera that keeps the whole walk in a " + std::to_string(width) + "x" +
+              std::to_string(height) + " image (frame fewer poses, or place the camera yourself)");
 }
 
 }  // namespace hdtrack::render

@@ -79,7 +79,7 @@ long ParseFrameNumber(const std::string& text) {
 
 BackgroundSource BackgroundSource::FromFrameSpec(const std::string& spec) {
   const auto bad = [&spec](const std::string& why) {
-    return Error("--bg-frames '" + spec + "': " + why);
+    return Error("BackgroundSource::FromFrameSpec(spec) '" + spec + "': " + why);
   };
   const std::size_t colon = spec.find(':');
   if (colon == std::string::npos) {
@@ -183,7 +183,7 @@ BackgroundModel TrainFromSource(const BackgroundSource& source, const std::strin
     }
     case BackgroundSource::Kind::LeadingFrames:
       if (source.frames < 2)
-        throw Error("--bg-frames " + std::to_string(source.frames) + ": expected at least 2 background frames");
+        throw Error("BackgroundSource::frames " + std::to_string(source.frames) + ": expected at least 2 background frames");
       return TrainBackground(VideoReplay(video_path, 0, source.frames, true), options);
     case BackgroundSource::Kind::FrameRange:
       return TrainBackground(

@@ -240,7 +240,7 @@ void ChooseUnits(const std::string& path, double rough_stature_units, double giv
   std::ostringstream message;
   message << path << ": implausible stature: " << rough_stature_units << " BVH units is not "
           << FormatMm(kMinStatureMm) << " to " << FormatMm(kMaxStatureMm)
-          << " in any of mm, cm, inches, CMU units (1/0.45 inch) or metres; give the scale with --mocap-scale";
+          << " in any of mm, cm, inches, CMU units (1/0.45 inch) or metres; give the scale in MocapOptions::mm_per_unit";
   throw Error(message.str());
 }
 
@@ -249,7 +249,7 @@ void CheckStature(const std::string& path, const MocapClip& clip) {
   std::ostringstream message;
   message << path << ": implausible stature " << FormatMm(clip.stature_mm) << " with " << clip.mm_per_unit
           << " mm per unit (" << clip.unit << "); expected " << FormatMm(kMinStatureMm) << " to "
-          << FormatMm(kMaxStatureMm) << (clip.unit == "given" ? "; check --mocap-scale" : "");
+          << FormatMm(kMaxStatureMm) << (clip.unit == "given" ? "; check MocapOptions::mm_per_unit" : "");
   throw Error(message.str());
 }
 

@@ -27,7 +27,7 @@ struct PersonBuild {
 };
 
 // Ranges the seed draws from: adult builds from lean to heavy (checked against anthropometric
-// breadths in the tests, see tests/test_varied_body.cpp).
+// breadths in the tests, see tests/render/test_varied_body.cpp).
 inline constexpr double kMinGirth = 0.88, kMaxGirth = 1.25;
 inline constexpr double kMinShoulders = 0.92, kMaxShoulders = 1.12;
 inline constexpr double kMinHips = 0.92, kMaxHips = 1.18;

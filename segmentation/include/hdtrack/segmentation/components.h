@@ -4,7 +4,7 @@
 // rows are joined (union-find), and the statistics are summed per run. Its cost follows the
 // number of runs, not of pixels: on a sparse 640x480 foreground it takes a small fraction of
 // cv::connectedComponentsWithStats (whose statistics pass dominates, see docs/BENCHMARKS.md),
-// and it gives the same components (tests/test_seg.cpp checks it against OpenCV).
+// and it gives the same components (tests/segmentation/test_seg.cpp checks it against OpenCV).
 #include <vector>
 
 #include <Eigen/Core>

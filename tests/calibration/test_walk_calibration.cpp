@@ -111,7 +111,7 @@ TEST(WalkCalibration, SideWalkFallsBackToTheFieldOfView) {
   EXPECT_NEAR(c.pitch_deg, 2, 0.5);
   EXPECT_NEAR(c.roll_deg, 0.5, 0.3);
   EXPECT_NEAR(c.focal_px, f, 1e-6);
-  EXPECT_EQ(c.focal_note, "fixed by --hfov");
+  EXPECT_EQ(c.focal_note, "fixed by WalkCalibrationOptions::hfov_deg");
 }
 
 TEST(WalkCalibration, MisSegmentedFramesAreRejected) {
