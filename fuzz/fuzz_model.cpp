@@ -10,7 +10,7 @@
 
 namespace {
 
-constexpr std::size_t kPrefixBytes = 20;  // magic, version, header length (model_file.cpp)
+constexpr std::size_t kPrefixBytes = 20;  // magic, version, header length (core/src/io/model_file.cpp)
 
 std::uint64_t Fnv1a64(const unsigned char* data, std::size_t size) {
   std::uint64_t hash = 0xcbf29ce484222325ull;

@@ -185,7 +185,7 @@ class HierarchicalModel {
   ModelProvenance provenance_;
 };
 
-// Model file (.hdm), see model_file.cpp for the layout. Saving writes a
+// Model file (.hdm), see core/src/io/model_file.cpp for the layout. Saving writes a
 // temporary file beside `path` and renames it. Loading checks the magic, the
 // format version, the landmark set, every shape and the payload's length and
 // checksum; it throws hdtrack::Error naming the file, what was expected and
