@@ -5,8 +5,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "hdtrack/core/stats.h"
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/stats.h"
+#include "hdtrack/core/util/error.h"
 #include "tsai_linear.h"
 #include "tsai_refine.h"
 
@@ -119,7 +119,7 @@ TsaiResult CalibrateTsai(const std::vector<View>& views, const TsaiIntrinsics& s
     sxs.push_back(in.sx);
   }
   TsaiIntrinsics shared = start;
-  shared.f_mm = MidpointMedian(fs);  // the views' shared intrinsics (core/stats.h)
+  shared.f_mm = MidpointMedian(fs);  // the views' shared intrinsics (core/util/stats.h)
   shared.kappa1 = MidpointMedian(kappas);
   shared.sx = result.sx_refined ? MidpointMedian(sxs) : start.sx;
   for (int v = 0; v < num_views; ++v) poses[v].translation.z() *= shared.f_mm / per_view[v].f_mm;
@@ -201,12 +201,12 @@ TsaiIntrinsics ParseSensor(const std::string& text, int width, int height) {
       v.push_back(std::stod(field, &used));
       if (field.find_first_not_of(" \t", used) != std::string::npos) throw std::invalid_argument(field);
     } catch (const std::exception&) {
-      throw Error("--sensor '" + text + "': '" + field + "' is not a number (expected Ncx,Nfx,dx,dy,dpx,dpy)");
+      throw Error("ParseSensor(text) '" + text + "': '" + field + "' is not a number (expected Ncx,Nfx,dx,dy,dpx,dpy)");
     }
   }
-  if (v.size() != 6) throw Error("--sensor '" + text + "': expected 6 values Ncx,Nfx,dx,dy,dpx,dpy");
+  if (v.size() != 6) throw Error("ParseSensor(text) '" + text + "': expected 6 values Ncx,Nfx,dx,dy,dpx,dpy");
   for (double x : v)
-    if (!(x > 0)) throw Error("--sensor '" + text + "': every value must be positive");
+    if (!(x > 0)) throw Error("ParseSensor(text) '" + text + "': every value must be positive");
   TsaiIntrinsics s;
   s.ncx = v[0];
   s.nfx = v[1];

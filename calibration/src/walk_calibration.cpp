@@ -8,8 +8,8 @@
 #include <unsupported/Eigen/NonLinearOptimization>
 #include <unsupported/Eigen/NumericalDiff>
 
-#include "hdtrack/core/stats.h"
-#include "hdtrack/core/error.h"
+#include "hdtrack/core/util/stats.h"
+#include "hdtrack/core/util/error.h"
 #include "lm_functor.h"
 
 namespace hdtrack::calib {
@@ -31,7 +31,7 @@ Eigen::Matrix3d AttitudeRotation(double pitch, double roll) {
   return r;
 }
 
-// core/stats.h's median, 0 for no values (the fit's fallbacks expect a number).
+// core/util/stats.h's median, 0 for no values (the fit's fallbacks expect a number).
 double Median(std::vector<double> v) { return v.empty() ? 0 : hdtrack::Median(std::move(v)); }
 
 // The camera model of the fit: centre (0, 0, h), principal point c, focal f.
@@ -284,13 +284,13 @@ WalkCalibration CalibrateFromWalk(const std::vector<WalkObservation>& observatio
     }
     result.focal_note = note;
   } else {
-    result.focal_note = "fixed by --hfov";
+    result.focal_note = "fixed by WalkCalibrationOptions::hfov_deg";
   }
   result.focal_estimated = free_focal;
   if (!free_focal) {
     if (!options.hfov_deg) {
       char note[160];
-      std::snprintf(note, sizeof note, "; assumed a phone camera's %.1f degree horizontal field of view (give --hfov)",
+      std::snprintf(note, sizeof note, "; assumed a phone camera's %.1f degree horizontal field of view (give WalkCalibrationOptions::hfov_deg)",
                     options.fallback_hfov_deg);
       result.focal_note += note;
     }
