@@ -123,7 +123,7 @@ void TrackSession::EndReadAhead() {
   std::vector<FrameInput> held = std::move(held_);
   held_.clear();
   held_bytes_ = 0;
-  for (const FrameInput& frame : held) Track(frame);
+  for (const FrameInput& frame : held) Track(frame, /*owned=*/true);
 }
 
 void TrackSession::Start() {
@@ -158,7 +158,7 @@ void TrackSession::Start() {
   for (auto& output : outputs_) output->Begin(start);
 }
 
-void TrackSession::Track(const FrameInput& frame) {
+void TrackSession::Track(const FrameInput& frame, bool owned) {
   if (stopped_ || (options_.max_frames > 0 && counts_.frames_in >= options_.max_frames)) return;
   if (should_stop_ && should_stop_()) {
     stopped_ = true;
@@ -182,7 +182,7 @@ void TrackSession::Track(const FrameInput& frame) {
   ++counts_.frames_in;
   bool draws = false;
   for (const auto& output : outputs_) draws = draws || output->DrawsFrames();
-  if (draws) pending_images_.push_back(frame.image.clone());
+  if (draws) pending_images_.push_back(owned ? frame.image : frame.image.clone());
   if (const auto smoothed = smoother_.Push(row)) Emit(*smoothed);
   timing_.output += Seconds(start);
 }

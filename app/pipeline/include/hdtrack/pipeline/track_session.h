@@ -114,7 +114,8 @@ class TrackSession {
   class TimedScorer;
   void EndReadAhead();
   void Start();
-  void Track(const FrameInput& frame);
+  // `owned`: frame.image is the session's own copy (a held frame), kept for drawing uncopied.
+  void Track(const FrameInput& frame, bool owned = false);
   void Emit(const TrackRow& row);
 
   const HierarchicalModel& model_;
