@@ -13,8 +13,11 @@
 #include "hdtrack/core/model/hierarchical_model.h"
 #include "hdtrack/core/io/mocap.h"
 #include "hdtrack/core/tracking/tracker_option_table.h"
+#include "hdtrack/core/io/video.h"
+#include "hdtrack/pipeline/track_outputs.h"
 #include "hdtrack/pipeline/track_session.h"
 #include "test_support.h"
+#include "walk_poses.h"
 
 namespace hdtrack {
 namespace {
@@ -304,6 +307,56 @@ TEST_F(LandmarkSession, BadInputIsAnErrorNamingTheFrameOrTheField) {
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()), "frame 0: expected 2D landmarks, got none");
   }
+}
+
+// The overlay is drawn and encoded on its own thread: every frame comes out, in order,
+// of the frame's size plus the side panel, and an error there comes back from Close.
+TEST(OverlayOutput, WritesEveryFrameInOrderFromItsThread) {
+  const test::TempDir dir;
+  const std::string path = dir / "overlay.mp4";
+  const ImageProjection side = ImageProjection::Parallel(ParallelView::Side, 0.1, {80, 110});
+  constexpr int kFrames = 12;
+  {
+    pipeline::OverlayOutput overlay(path);
+    overlay.Begin({.fps = 25, .stature_mm = 1700, .projection = &side, .camera = nullptr});
+    for (int f = 0; f < kFrames; ++f) {
+      TrackRow row;
+      row.frame = f;
+      row.status = f % 3 == 0 ? TrackStatus::NoPerson : TrackStatus::Ok;
+      if (row.status == TrackStatus::Ok) row.pose = test::WalkingPose(f / 25.0);
+      // Frame f is grey level 20 f (the label and skeleton stay in the top rows and the middle).
+      overlay.Write(row, cv::Mat(120, 160, CV_8UC3, cv::Scalar::all(20 * f)));
+    }
+    overlay.Close();
+  }
+  VideoReader video(path);
+  cv::Mat frame;
+  int frames = 0;
+  while (video.Read(frame)) {
+    EXPECT_EQ(frame.cols, 160 + 120 * 3 / 4);
+    EXPECT_EQ(frame.rows, 120);
+    const cv::Scalar corner = cv::mean(frame(cv::Rect(2, 100, 20, 18)));  // bottom left: the frame's own grey
+    EXPECT_NEAR(corner[1], 20 * frames, 12) << "frame " << frames;
+    ++frames;
+  }
+  EXPECT_EQ(frames, kFrames);
+}
+
+TEST(OverlayOutput, AnErrorOnItsThreadComesBackFromClose) {
+  const ImageProjection side = ImageProjection::Parallel(ParallelView::Side, 0.1, {80, 110});
+  const test::TempDir dir;
+  pipeline::OverlayOutput overlay(dir / "no-such-folder/overlay.mp4");
+  overlay.Begin({.fps = 25, .stature_mm = 1700, .projection = &side, .camera = nullptr});
+  TrackRow row;
+  row.status = TrackStatus::NoPerson;
+  // The writer fails on the thread with the first frame; Write may see it already, Close must.
+  bool thrown = false;
+  try {
+    for (int f = 0; f < 8; ++f) overlay.Write(row, cv::Mat(120, 160, CV_8UC3, cv::Scalar::all(90)));
+  } catch (const Error&) {
+    thrown = true;
+  }
+  if (!thrown) EXPECT_THROW(overlay.Close(), Error);
 }
 
 }  // namespace

@@ -63,10 +63,7 @@ void OverlayOutput::Loop() {
 }
 
 void OverlayOutput::ThrowIfFailed() {
-  if (!error_) return;
-  const std::exception_ptr e = error_;
-  error_ = nullptr;
-  std::rethrow_exception(e);
+  if (error_) std::rethrow_exception(error_);  // each time: the thread has ended
 }
 
 void OverlayOutput::Stop() {
