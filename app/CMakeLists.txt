@@ -13,6 +13,7 @@ add_executable(hdtrack
   mocap_input.cpp
   cmd_segment.cpp
   cmd_synth.cpp
+  synth_scene.cpp
   background_options.cpp
   gait_lab_outputs.cpp
   walk_camera.cpp

@@ -37,6 +37,7 @@
 #include "hdtrack/render/varied_body.h"
 #include "hdtrack/render/view_camera.h"
 #include "progress.h"
+#include "synth_scene.h"
 
 namespace hdtrack::app {
 namespace {
@@ -51,6 +52,9 @@ struct SynthArgs {
   double fps = 30, stature_mm = 0, noise = 0, texture = 0.15, mocap_scale = 0, shadow_darkness = 0.5;
   bool shadow = false;
   std::string clothes = "everyday", floor, body = "cones";
+  // The scenes real videos have (synth_scene.h): empty / 1 / NaN: none.
+  std::string occluder, light_step, second_person, pause;
+  double light_drift = 1, second_depth_mm = 1500, second_start = NAN;
   unsigned seed = 1;
   int frames = 0, skip_frames = 0, antialias = 2;
   // With --view: the camera's height, pitch, roll and field of view (NaN: the placement's).
@@ -86,6 +90,19 @@ Camera AdjustViewCamera(const render::ViewPlacement& placement, const SynthArgs&
   const Eigen::Vector2d position = placement.target.head<2>() - distance * axis;
   return calib::AttitudeCamera(placed.width, placed.height, focal, height, pitch, roll, position.x(), position.y(),
                                attitude.yaw_deg);
+}
+
+// "3-7, 12, 20-31" (sorted frames), "none" when empty.
+std::string DescribeRanges(const std::vector<long>& frames) {
+  if (frames.empty()) return "none";
+  std::string out;
+  for (size_t i = 0; i < frames.size();) {
+    size_t j = i;
+    while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+    out += (out.empty() ? "" : ", ") + std::to_string(frames[i]) + (j > i ? "-" + std::to_string(frames[j]) : "");
+    i = j + 1;
+  }
+  return out;
 }
 
 std::string FrameName(long frame) {
@@ -307,6 +324,23 @@ int RunSynth(const SynthArgs& args) {
     clip.poses.erase(clip.poses.begin(), clip.poses.begin() + args.skip_frames);
   }
   if (args.frames > 0 && static_cast<size_t>(args.frames) < clip.poses.size()) clip.poses.resize(args.frames);
+  if (!args.pause.empty()) {
+    const auto [at, frames] = ParsePair("--pause", args.pause);
+    if (at != std::floor(at) || frames != std::floor(frames))
+      throw Error("--pause '" + args.pause + "': expected whole frames FRAME,N");
+    InsertPause(clip.poses, static_cast<long>(at), static_cast<long>(frames));
+    LogInfo("pause: the person stands still from frame " + std::to_string(static_cast<long>(at)) + " for " +
+            std::to_string(static_cast<long>(frames)) + " frames, then walks on");
+  }
+  Lighting lighting;
+  lighting.drift = args.light_drift;
+  if (!args.light_step.empty()) {
+    const auto [at, gain] = ParsePair("--light-step", args.light_step);
+    if (at < 0 || at != std::floor(at) || gain <= 0 || gain > 4)
+      throw Error("--light-step '" + args.light_step + "': expected FRAME,GAIN with a whole FRAME >= 0 and 0 < GAIN <= 4");
+    lighting.step_frame = static_cast<long>(at);
+    lighting.step_gain = gain;
+  }
 
   double stature = clip.stature_mm;
   if (args.stature_mm > 0) {
@@ -371,6 +405,37 @@ int RunSynth(const SynthArgs& args) {
   if (args.body == "varied") DressVariedBody(args.seed, stature, clothes, shading);
   else if (args.body != "cones") throw Error("--body '" + args.body + "': expected cones or varied");
   render::ShadedRenderer renderer(camera, shape, shading);
+  std::optional<Occluder> occluder;
+  if (!args.occluder.empty()) {
+    occluder = MakeOccluder(ParseOccluder(args.occluder), camera, clip.poses);
+    LogInfo("occluder: a " + args.occluder + " between the camera and the walk's middle, " +
+            std::to_string(cv::countNonZero(occluder->mask)) + " pixels");
+  }
+  // The second person: its walk turned to cross the first one's middle, its own outfit.
+  std::vector<std::optional<Pose>> second_poses;
+  std::unique_ptr<render::ShadedRenderer> second_renderer;
+  if (!args.second_person.empty()) {
+    MocapClip second = LoadBvhClip(args.second_person, mocap_options);
+    if (args.stature_mm > 0)
+      for (Pose& pose : second.poses) pose *= args.stature_mm / clip.stature_mm;
+    const double start = std::isnan(args.second_start)
+                             ? static_cast<double>(clip.poses.size() / 2) - static_cast<double>(second.poses.size() / 2)
+                             : args.second_start;
+    second_poses = SecondWalker(second.poses, clip.poses, camera, args.second_depth_mm, std::lround(start));
+    render::ShadingOptions second_shading = shading;
+    second_shading.colours = render::ClothesColours(render::Clothes::Everyday, args.seed + 7);
+    second_shading.texture_seed = args.seed + 7;
+    render::BodyShape second_shape;
+    second_shape.stature_mm = args.stature_mm > 0 ? args.stature_mm : second.stature_mm;
+    second_renderer = std::make_unique<render::ShadedRenderer>(camera, second_shape, second_shading);
+    const auto first_in = std::find_if(second_poses.begin(), second_poses.end(), [](const auto& p) { return p.has_value(); });
+    const auto last_in = std::find_if(second_poses.rbegin(), second_poses.rend(), [](const auto& p) { return p.has_value(); });
+    if (first_in == second_poses.end()) throw Error("--second-start: the second person's walk falls outside the video");
+    LogInfo("second person: " + args.second_person + ", " + std::to_string(static_cast<long>(args.second_depth_mm)) +
+            " mm " + (args.second_depth_mm >= 0 ? "behind" : "in front of") + " the first, frames " +
+            std::to_string(first_in - second_poses.begin()) + "-" +
+            std::to_string(static_cast<long>(second_poses.size()) - 1 - (last_in - second_poses.rbegin())));
+  }
   if (!args.floor.empty() && !args.background.empty())
     throw Error("--floor sets the procedural background's floor: it cannot be used with --background");
   Background background(args.background, size, camera, args.seed, args.floor);
@@ -389,26 +454,53 @@ int RunSynth(const SynthArgs& args) {
           std::to_string(static_cast<int>(std::lround(args.fps))) + " fps, stature " +
           std::to_string(static_cast<int>(std::lround(stature))) + " mm); background: " + background.Description());
 
-  render::ShadedLayers layers;
-  cv::Mat frame, clean_first, noise, empty_scene;
+  render::ShadedLayers layers, second_layers;
+  cv::Mat frame, clean_first, noise, empty_scene, composed, visible;
+  const long total = static_cast<long>(clip.poses.size());
+  std::vector<long> hidden_frames;  // frames where the occluder or the second person hides part of the first
   Progress progress("synth", static_cast<long>(clip.poses.size()));
   InterruptGuard guard;
   for (size_t k = 0; k < clip.poses.size() && !Interrupted(); ++k) {
     const long index = static_cast<long>(k);
     const Pose& pose = clip.poses[k];
     const cv::Mat& scene = background.Next();
-    if (k == 0) clean_first = scene.clone();
-    if (background_video) {
+    const double gain = lighting.Gain(index, total);
+    if (k == 0 || background_video) {
+      // The empty scene as filmed: the occluder stands in it, under the same light.
       scene.copyTo(empty_scene);
+      if (occluder) DrawOccluder(*occluder, empty_scene);
+      ApplyGain(gain, empty_scene);
+      if (k == 0) clean_first = empty_scene.clone();
+    }
+    if (background_video) {
       AddNoise(empty_scene, args.noise, args.seed ^ 0x5bd1e995u, index, noise);
       background_video->Write(empty_scene);
     }
+    const double darkness = args.shadow ? args.shadow_darkness : 0;
     renderer.Render(pose, layers);
-    render::ShadedRenderer::Composite(scene, layers, args.shadow ? args.shadow_darkness : 0, frame);
+    const bool second = second_renderer && second_poses[k].has_value();
+    if (second) {
+      second_renderer->Render(*second_poses[k], second_layers);
+      const bool behind = args.second_depth_mm >= 0;
+      render::ShadedRenderer::Composite(scene, behind ? second_layers : layers, darkness, composed);
+      render::ShadedRenderer::Composite(composed, behind ? layers : second_layers, darkness, frame);
+    } else {
+      render::ShadedRenderer::Composite(scene, layers, darkness, frame);
+    }
+    if (occluder) DrawOccluder(*occluder, frame);
+    ApplyGain(gain, frame);
+    // The first person's visible pixels: the occluder and a second person in front hide some.
+    visible = layers.Mask();
+    if (occluder || second) {
+      const int full = cv::countNonZero(visible);
+      if (occluder) visible.setTo(0, occluder->mask);
+      if (second && args.second_depth_mm < 0) visible.setTo(0, second_layers.Mask());
+      if (cv::countNonZero(visible) < full) hidden_frames.push_back(index);
+    }
     AddNoise(frame, args.noise, args.seed, index, noise);
     video.Write(frame);
     if (!args.png_frames.empty()) WritePng(fs::path(args.png_frames) / FrameName(index), frame);
-    if (!args.masks.empty()) WritePng(fs::path(args.masks) / FrameName(index), layers.Mask());
+    if (!args.masks.empty()) WritePng(fs::path(args.masks) / FrameName(index), visible);
 
     TrackRow row;
     row.frame = index;
@@ -428,6 +520,7 @@ int RunSynth(const SynthArgs& args) {
     progress.Update(index + 1);
   }
   progress.Finish();
+  if (occluder || second_renderer) LogInfo("the first person is partly hidden in frames " + DescribeRanges(hidden_frames));
   video.Close();
   truth.Close();
   if (landmarks) landmarks->Close();
@@ -499,6 +592,30 @@ Command RegisterSynth(CLI::App& app) {
                   "Procedural floor: dark or light grey with a fine grain (default: today's blue-grey floor)")
       ->check(CLI::IsMember({"dark", "light"}));
   cli->add_flag("--shadow", args->shadow, "Cast a shadow on the ground z = 0");
+  cli->add_option("--occluder", args->occluder,
+                  "A static box in front of the walk's middle, part of the empty scene (and of --background-out): "
+                  "pillar (300 x 300 mm, 2.5 m high) or table (1.4 m x 0.7 m, 0.75 m high: it hides the legs); "
+                  "--masks then hold the person's visible pixels")
+      ->check(CLI::IsMember({"pillar", "table"}));
+  cli->add_option("--light-step", args->light_step,
+                  "FRAME,GAIN: from FRAME on, every pixel (scene and person) times GAIN, e.g. 150,0.7")
+      ->type_name("FRAME,GAIN");
+  cli->add_option("--light-drift", args->light_drift,
+                  "Slow lighting change: the gain on every pixel goes linearly from 1 at the first frame to this at the last")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 4.0));
+  cli->add_option("--second-person", args->second_person,
+                  "BVH walk of a second person, turned to walk the other way through the middle of the first walk "
+                  "(its own outfit; not in the truth; --masks hold the first person's visible pixels)")
+      ->check(CLI::ExistingFile);
+  cli->add_option("--second-depth", args->second_depth_mm,
+                  "With --second-person: mm further from the camera than the first walk (negative: in front of it)")
+      ->capture_default_str();
+  cli->add_option("--second-start", args->second_start,
+                  "With --second-person: the frame its walk starts (default: the two walks' middles meet)");
+  cli->add_option("--pause", args->pause,
+                  "FRAME,N: the person stands still in frame FRAME's pose for N more frames, then walks on")
+      ->type_name("FRAME,N");
   cli->add_option("--shadow-darkness", args->shadow_darkness, "Share of light the shadow removes")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));

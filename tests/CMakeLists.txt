@@ -69,6 +69,7 @@ hdtrack_add_test_suite(test_app
   app/test_cmd_track_video.cpp
   app/test_cmd_train.cpp
   app/test_cmd_synth.cpp
+  app/test_synth_scenes.cpp
   app/test_gait_lab.cpp
   app/test_interrupt.cpp
   app/test_cmd_calibrate_walk.cpp
