@@ -115,9 +115,9 @@ TEST(SynthScenes, LightingStepAndDriftScaleEveryPixel) {
     // The person is still there: the masks do not change.
     EXPECT_EQ(cv::countNonZero(Read(dir, "step", "masks", k) != Read(dir, "lit", "masks", k)), 0);
   }
-  // The clean background is the first frame's scene, lit as at frame 0.
+  // The clean background is the first frame's scene, lit as at frame 0 (R,G,B 200,160,120 is BGR 120,160,200).
   const cv::Mat background = cv::imread((dir.path() / "step" / "background.png").string());
-  EXPECT_EQ(background.at<cv::Vec3b>(10, 10), cv::Vec3b(200, 160, 120));
+  EXPECT_EQ(background.at<cv::Vec3b>(10, 10), cv::Vec3b(120, 160, 200));
 }
 
 // A second person crosses behind the first (hides nothing of the first; drawn where the
