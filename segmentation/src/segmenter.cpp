@@ -1,5 +1,7 @@
 #include "hdtrack/segmentation/segmenter.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
@@ -45,8 +47,32 @@ void Segmenter::CalibrateOnFirstFrame(const cv::Mat& frame_bgr) {
                std::to_string(r.chromaticity_scale));
 }
 
-const SegmentResult& Segmenter::Segment(const cv::Mat& frame_bgr) {
-  if (first_frame_) CalibrateOnFirstFrame(frame_bgr);
+double Segmenter::MeasureGain(const cv::Mat& frame_bgr) {
+  const cv::Mat& mean = model_.Mean();
+  if (frame_bgr.size() != mean.size() || frame_bgr.type() != CV_8UC3) return 1;  // Classify says what is wrong
+  const int step = std::max(1, options_.gain_grid);
+  gain_samples_.clear();
+  for (int r = step / 2; r < frame_bgr.rows; r += step) {
+    const auto* f = frame_bgr.ptr<cv::Vec3b>(r);
+    const auto* e = mean.ptr<cv::Vec3f>(r);
+    for (int c = step / 2; c < frame_bgr.cols; c += step) {
+      const float background = e[c][0] + e[c][1] + e[c][2];
+      if (background < 30) continue;  // too dark to measure a ratio
+      gain_samples_.push_back(static_cast<float>(f[c][0] + f[c][1] + f[c][2]) / background);
+    }
+  }
+  if (gain_samples_.size() < 16) return 1;
+  const auto middle = gain_samples_.begin() + static_cast<std::ptrdiff_t>(gain_samples_.size() / 2);
+  std::nth_element(gain_samples_.begin(), middle, gain_samples_.end());
+  return *middle > 0.05f ? *middle : 1.0;
+}
+
+const SegmentResult& Segmenter::Segment(const cv::Mat& input_bgr) {
+  if (first_frame_) CalibrateOnFirstFrame(input_bgr);
+  result_.gain = options_.gain_tolerance > 0 ? MeasureGain(input_bgr) : 1.0;
+  result_.gain_compensated = std::abs(result_.gain - 1) > options_.gain_tolerance && options_.gain_tolerance > 0;
+  if (result_.gain_compensated) input_bgr.convertTo(compensated_, CV_8UC3, 1 / result_.gain);
+  const cv::Mat& frame_bgr = result_.gain_compensated ? compensated_ : input_bgr;
   if (options_.classes || options_.update_rate > 0) {
     model_.Classify(frame_bgr, result_.raw_foreground, &result_.classes, options_.parallel);
     if (options_.update_rate > 0) model_.Update(frame_bgr, result_.classes, options_.update_rate);

@@ -157,6 +157,43 @@ TEST_F(SegModel, SlowUpdateFollowsTheBackgroundButNotThePerson) {
   EXPECT_NEAR(mean.at<cv::Vec3f>(inside)[1], model_.Mean().at<cv::Vec3f>(inside)[1], 0.01);
 }
 
+// A global lighting change (a step to x0.7, then a drift down to x0.5) is measured and
+// divided out before classification: the person is segmented as under the training light,
+// and a person standing still through it all stays foreground (nothing is learnt into the
+// model). Without the compensation the texture test calls parts of the dimmed scene
+// foreground and parts of the figure shadow.
+TEST_F(SegModel, GlobalLightingIsCompensatedAndAStillPersonStays) {
+  seg::Segmenter segmenter(model_);
+  const test::Scene scene = test::MakeScene(background_, rng_, 2.0, true, false, {160, 230}, 200);
+  seg::MaskScore lit;
+  lit.Add(segmenter.Segment(scene.frame).foreground, scene.truth);
+  EXPECT_FALSE(segmenter.Segment(scene.frame).gain_compensated);
+  EXPECT_NEAR(segmenter.Segment(scene.frame).gain, 1.0, 0.02);
+  for (int k = 0; k < 120; ++k) {
+    const double gain = k < 20 ? 0.7 : 0.7 - 0.2 * (k - 20) / 99.0;
+    cv::Mat frame;
+    scene.frame.convertTo(frame, -1, gain);
+    test::AddNoise(frame, 1.0, rng_);
+    const seg::SegmentResult& result = segmenter.Segment(frame);
+    EXPECT_TRUE(result.gain_compensated) << "frame " << k;
+    EXPECT_NEAR(result.gain, gain, 0.03) << "frame " << k;
+    seg::MaskScore dimmed;
+    dimmed.Add(result.foreground, scene.truth);
+    EXPECT_GT(dimmed.F(), lit.F() - 0.05) << "frame " << k << ": precision " << dimmed.Precision() << " recall "
+                                          << dimmed.Recall();
+    ASSERT_TRUE(result.person.has_value()) << "frame " << k;
+    EXPECT_GT(result.person->area, 0.9 * cv::countNonZero(scene.truth)) << "frame " << k;
+  }
+  // Off: the same x0.7 frame is classified as it comes.
+  seg::SegmenterOptions off;
+  off.gain_tolerance = 0;
+  seg::Segmenter plain(model_, off);
+  cv::Mat frame;
+  scene.frame.convertTo(frame, -1, 0.7);
+  EXPECT_FALSE(plain.Segment(frame).gain_compensated);
+  EXPECT_EQ(plain.Segment(frame).gain, 1.0);
+}
+
 // Noisier training must widen the thresholds in grey levels: a chromatic perturbation of
 // fixed size is foreground against a quiet model and background against a noisy one.
 TEST(SegThresholds, FollowTheTrainingNoise) {

@@ -10,6 +10,7 @@
 //   }
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -31,6 +32,14 @@ struct SegmenterOptions {
   bool estimate_image_noise = true;
   // Recalibrate the model on the first frame (BackgroundModel::Recalibrate).
   bool recalibrate = true;
+  // Global lighting: the frame's gain against the background, the median over a sparse grid
+  // (every gain_grid-th pixel each way) of frame / background brightness (channel sums;
+  // robust to a person covering less than half the frame). When it departs from 1 by more
+  // than gain_tolerance, the frame is divided by it before classification, so a lighting
+  // step, a slow drift or the camera's exposure does not turn the scene into foreground.
+  // Nothing is learnt into the model: a person standing still stays foreground. 0: off.
+  double gain_tolerance = 0.03;
+  int gain_grid = 8;
 };
 
 struct SegmentResult {
@@ -39,6 +48,8 @@ struct SegmentResult {
   cv::Mat classes;                // CV_8U PixelClass codes (empty unless options.classes)
   std::optional<Blob> person;     // empty: no person in this frame
   double foreground_fraction = 0; // share of the frame's pixels in `foreground`
+  double gain = 1;                // the frame's measured global gain (SegmenterOptions::gain_tolerance)
+  bool gain_compensated = false;  // the frame was divided by it
 };
 
 class Segmenter {
@@ -58,6 +69,7 @@ class Segmenter {
  private:
   void RefineImageNoise(const cv::Mat& frame_bgr);
   void CalibrateOnFirstFrame(const cv::Mat& frame_bgr);
+  double MeasureGain(const cv::Mat& frame_bgr);
 
   BackgroundModel model_;
   SegmenterOptions options_;
@@ -65,6 +77,8 @@ class Segmenter {
   bool first_frame_ = true;
   BlobFinder finder_;
   SegmentResult result_;
+  std::vector<float> gain_samples_;  // reused by MeasureGain
+  cv::Mat compensated_;
 };
 
 // Where the background comes from (`--background image|video|auto` or `--bg-frames N|A:B`).
