@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "command.h"
+#include "hdtrack/calibration/checkerboard.h"
 #include "hdtrack/calibration/walk_calibration.h"
 #include "interrupt.h"
 #include "hdtrack/core/body/camera.h"
@@ -33,6 +34,7 @@
 #include "hdtrack/core/body/projection.h"
 #include "hdtrack/core/io/track_csv.h"
 #include "hdtrack/core/io/video.h"
+#include "hdtrack/render/board_images.h"
 #include "hdtrack/render/shaded.h"
 #include "hdtrack/render/varied_body.h"
 #include "hdtrack/render/view_camera.h"
@@ -45,9 +47,11 @@ namespace fs = std::filesystem;
 
 struct SynthArgs {
   std::string mocap, mapping, camera, view, size = "640x480", background, out, truth, landmarks2d, masks, png_frames,
-      camera_out, background_out, landmarks_parallel;
+      camera_out, background_out, landmarks_parallel, board;
   std::vector<double> origin_px = {100, 400};
   double px_per_mm = 0.1;
+  double square_mm = 25;
+  int images = 12;
   double fps = 30, stature_mm = 0, noise = 0, texture = 0.15, mocap_scale = 0, shadow_darkness = 0.5;
   bool shadow = false;
   std::string clothes = "everyday", floor, body = "cones";
@@ -293,7 +297,47 @@ void DressVariedBody(unsigned seed, double stature, render::Clothes clothes, ren
   LogInfo("body: varied (seed " + std::to_string(seed) + "): " + render::DescribeBuild(build));
 }
 
+// --board: checkerboard images of a known camera (render/board_images.h) into the --out
+// folder, board_00.png, ...; --camera-out writes the camera with the first image's
+// placement (the frame `calibrate` gives by default: the board plane z = 0).
+int RunSynthBoard(const SynthArgs& args) {
+  const calib::BoardSize size = calib::ParseBoardSize(args.board);
+  const render::BoardPattern board{size.columns, size.rows, args.square_mm};
+  const cv::Size image_size = ParseSize(args.size);
+  const double hfov = std::isnan(args.hfov_deg) ? 60.0 : args.hfov_deg;
+  const double focal = calib::FocalFromHfov(hfov, image_size.width);
+  Camera intrinsics = Camera::Pinhole(image_size.width, image_size.height, focal, focal, 0.5 * image_size.width - 0.5 + 3.0,
+                                      0.5 * image_size.height - 0.5 - 2.0, Eigen::Matrix3d::Identity(),
+                                      Eigen::Vector3d::Zero());
+  intrinsics.distortion[0] = -0.06;  // a little barrel distortion, as a phone's lens has after its own correction
+  const std::vector<Camera> views = render::BoardViews(intrinsics, board, args.images, args.seed);
+  std::filesystem::create_directories(args.out);
+  for (size_t i = 0; i < views.size(); ++i) {
+    cv::Mat image = render::RenderBoardImage(views[i], board);
+    if (args.noise > 0) {
+      cv::Mat noise(image.size(), CV_32F);
+      cv::theRNG().state = args.seed * 7919 + i;
+      cv::randn(noise, 0, args.noise);
+      image.convertTo(image, CV_32F);
+      image += noise;
+      image.convertTo(image, CV_8U);
+    }
+    char name[32];
+    std::snprintf(name, sizeof name, "board_%02zu.png", i);
+    const std::string path = (std::filesystem::path(args.out) / name).string();
+    if (!cv::imwrite(path, image)) throw Error(path + ": cannot write the image");
+  }
+  if (!args.camera_out.empty()) SaveCamera(views.front(), args.camera_out);
+  LogInfo("wrote " + std::to_string(views.size()) + " images of a " + args.board + " board (" +
+          std::to_string(static_cast<int>(args.square_mm)) + " mm squares) to " + args.out + "; camera fx = fy = " +
+          std::to_string(focal) + " px, k1 = -0.06" + (args.camera_out.empty() ? "" : ", written to " + args.camera_out));
+  return 0;
+}
+
 int RunSynth(const SynthArgs& args) {
+  if (!args.board.empty()) return RunSynthBoard(args);
+  if (args.mocap.empty()) throw Error("synth: --mocap is required (or --board for checkerboard images)");
+  if (args.truth.empty()) throw Error("synth: --truth is required with --mocap");
   MocapOptions mocap_options;
   mocap_options.mm_per_unit = args.mocap_scale;
   mocap_options.mapping_file = args.mapping;
@@ -448,9 +492,16 @@ Command RegisterSynth(CLI::App& app) {
   CLI::App* cli = app.add_subcommand(
       "synth", "Render a shaded figure (cones and sphere, or --body varied) driven by a BVH walk over a background: video, truth CSV, "
                "2D landmarks, masks, camera and clean background (the test-data generator)");
-  cli->add_option("--mocap", args->mocap, "BVH walk (CMU, Bandai Namco, Mixamo, LAFAN1 or --mapping)")
-      ->required()
-      ->check(CLI::ExistingFile);
+  auto* mocap = cli->add_option("--mocap", args->mocap, "BVH walk (CMU, Bandai Namco, Mixamo, LAFAN1 or --mapping)")
+                    ->check(CLI::ExistingFile);
+  auto* board = cli->add_option("--board", args->board,
+                                "Instead of a walk: checkerboard images of a known camera (inner corners WxH, e.g. 9x6) "
+                                "into the --out folder, for `hdtrack calibrate --images`; --camera-out writes the camera")
+                    ->excludes(mocap);
+  cli->add_option("--square", args->square_mm, "With --board: the square size, mm")->capture_default_str()->check(CLI::PositiveNumber);
+  cli->add_option("--images", args->images, "With --board: how many images (views of the board)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   cli->add_option("--mapping", args->mapping, "Joint-name mapping file for other BVH conventions")
       ->check(CLI::ExistingFile);
   cli->add_option("--mocap-scale", args->mocap_scale, "Millimetres per BVH unit (default: detected from stature)")
@@ -506,8 +557,8 @@ Command RegisterSynth(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 4));
   cli->add_option("--seed", args->seed, "Seed of the background, outfit, texture, noise and the varied body's build")->capture_default_str();
-  cli->add_option("--out", args->out, "Output video (.mp4; .avi for MJPG)")->required();
-  cli->add_option("--truth", args->truth, "Truth CSV (SPEC section 4 columns)")->required();
+  cli->add_option("--out", args->out, "Output video (.mp4; .avi for MJPG); with --board, a folder")->required();
+  cli->add_option("--truth", args->truth, "Truth CSV (SPEC section 4 columns); required with --mocap")->excludes(board);
   cli->add_option("--landmarks2d", args->landmarks2d, "2D landmarks CSV (pixels)");
   cli->add_option("--landmarks-parallel", args->landmarks_parallel,
                   "Write --landmarks2d in a parallel side|front view (paper section 4.1) instead of the camera's; "

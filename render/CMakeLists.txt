@@ -13,6 +13,7 @@ add_library(hdtrack_render
   src/overlay.cpp
   src/view_camera.cpp
   src/varied_body.cpp
+  src/board_images.cpp
 )
 hdtrack_public_library(hdtrack_render render)
 target_link_libraries(hdtrack_render PUBLIC hdtrack_core PRIVATE PkgConfig::OSMESA Threads::Threads)

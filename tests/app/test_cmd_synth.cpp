@@ -15,6 +15,7 @@
 #include "hdtrack/core/io/mocap.h"
 #include "hdtrack/core/io/track_csv.h"
 #include "hdtrack/core/io/video.h"
+#include "hdtrack/render/board_images.h"
 #include "hdtrack/render/silhouette.h"
 #include "hdtrack/render/varied_body.h"
 #include "test_support.h"
@@ -364,6 +365,67 @@ TEST(SynthCommand, BadArgumentsAreErrors) {
   std::stringstream text;
   text << log.rdbuf();
   EXPECT_NE(text.str().find("not-a-colour"), std::string::npos) << text.str();
+}
+
+// A camera straight above the board: each square's centre has the square's colour, and the
+// squares alternate.
+TEST(BoardImages, SquaresAlternateWhereTheCameraProjectsThem) {
+  const render::BoardPattern board{9, 6, 25};
+  const Eigen::Vector3d centre(100, 62.5, 600);
+  Eigen::Matrix3d r;  // looking straight down (-z), image x along world x, image y along -y
+  r << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  const Camera camera = Camera::Pinhole(640, 480, 600, 600, 319.5, 239.5, r, -r * centre);
+  const cv::Mat image = render::RenderBoardImage(camera, board);
+  ASSERT_EQ(image.type(), CV_8U);
+  for (int j = -1; j < board.rows; ++j)
+    for (int i = -1; i < board.columns; ++i) {
+      const Eigen::Vector2d p = camera.Project({(i + 0.5) * 25, (j + 0.5) * 25, 0});
+      const int grey = image.at<unsigned char>(static_cast<int>(std::lround(p.y())), static_cast<int>(std::lround(p.x())));
+      const bool black = ((i + 2) + (j + 2)) % 2 == 0;  // square (floor a) + (floor b) even is black
+      EXPECT_EQ(grey, black ? 25 : 230) << "square " << i << "," << j;
+    }
+  // The white margin, then the table.
+  const Eigen::Vector2d margin = camera.Project({-1.5 * 25, 2 * 25, 0}), table = camera.Project({-3 * 25, 2 * 25, 0});
+  EXPECT_EQ(image.at<unsigned char>(std::lround(margin.y()), std::lround(margin.x())), 230);
+  EXPECT_EQ(image.at<unsigned char>(std::lround(table.y()), std::lround(table.x())), 110);
+}
+
+// synth --board, then calibrate on its images: the camera comes back.
+TEST(SynthCommand, BoardImagesCalibrateBackToTheirCamera) {
+  test::TempDir dir;
+  ASSERT_EQ(test::RunHdtrack("synth --board 9x6 --square 25 --images 10 --noise 2 --seed 3 --out " + (dir / "boards") +
+                                 " --camera-out " + (dir / "truth.yml"),
+                             dir / "synth.txt"),
+            0);
+  int images = 0;
+  for (const auto& entry : fs::directory_iterator(dir / "boards")) images += entry.path().extension() == ".png";
+  EXPECT_EQ(images, 10);
+  const Camera truth = LoadCamera(dir / "truth.yml");
+  for (const std::string method : {"zhang", "tsai"}) {
+    const std::string out = dir / (method + ".yml");
+    ASSERT_EQ(test::RunHdtrack("calibrate --images " + (dir / "boards") + " --board 9x6 --square 25 --method " + method +
+                                   " --out " + out,
+                               dir / (method + ".txt")),
+              0)
+        << method;
+    const Camera estimate = LoadCamera(out);
+    // Corner detection to about 0.1 px over 10 views: the focal length within 1 %, the centre
+    // within 4 px, the first view's distance to the board within 1 %.
+    EXPECT_NEAR(estimate.fx, truth.fx, 0.01 * truth.fx) << method;
+    EXPECT_NEAR(estimate.fy, truth.fy, 0.01 * truth.fy) << method;
+    EXPECT_NEAR(estimate.cx, truth.cx, 4) << method;
+    EXPECT_NEAR(estimate.cy, truth.cy, 4) << method;
+    EXPECT_NEAR(estimate.ToCamera(Eigen::Vector3d::Zero()).norm(), truth.ToCamera(Eigen::Vector3d::Zero()).norm(),
+                0.01 * truth.ToCamera(Eigen::Vector3d::Zero()).norm())
+        << method;
+    EXPECT_LT(estimate.reprojection_rms_px, 0.3) << method;
+    // The lens: where the truth's barrel distortion moves a point near the corner by about 6 px, the estimate
+    // moves it within 1 px of that.
+    const Eigen::Vector2d corner(0.45, 0.33);
+    EXPECT_NEAR((estimate.Distort(corner) - truth.Distort(corner)).norm(), 0, 1.0) << method;
+  }
+  EXPECT_NE(test::RunHdtrack("synth --board 9by6 --out " + (dir / "bad"), dir / "bad.txt"), 0);
+  EXPECT_NE(test::RunHdtrack("synth --out " + (dir / "none.mp4"), dir / "none.txt"), 0);
 }
 
 }  // namespace
