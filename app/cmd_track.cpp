@@ -49,6 +49,7 @@ constexpr int kMaxParticles = 100000;
 // takes in its own options structs (their defaults are the command's).
 struct TrackArgs {
   std::string video, camera, model, out, overlay, bvh, landmarks, parallel;
+  std::string camera_out;  // the camera tracked with (the estimate, with --camera auto)
   BackgroundArgs background;
   GaitLabArgs gait_lab;  // --trc, --angles, --angles-plot
   WalkCameraArgs walk_camera;
@@ -123,6 +124,9 @@ void Report(const TrackArgs& args, const pipeline::TrackSession& session, double
                 interrupted ? "interrupted: " : "", counts.rows, wall_seconds, counts.rows / std::max(wall_seconds, 1e-9),
                 counts.ok, counts.lost, counts.no_person, args.out.c_str());
   LogInfo(line);
+  if (counts.facing_against_motion > 0)
+    LogInfo(std::to_string(counts.facing_against_motion) +
+            " frames tracked facing against the direction of motion (walking backwards)");
   if (counts.rows == 0) return;
   const double per_frame_ms = 1000.0 / counts.rows;
   std::snprintf(line, sizeof line,
@@ -154,6 +158,10 @@ int TrackSilhouettes(const TrackArgs& args) {
   const double given_stature = args.session.tracker.stature_mm;
   const Camera camera =
       LoadOrEstimateCamera(args.camera, args.video, args.background, {given_stature, args.walk_camera.hfov_deg});
+  if (!args.camera_out.empty()) {
+    SaveCamera(camera, args.camera_out);
+    LogInfo("camera written to " + args.camera_out);
+  }
   const HierarchicalModel model = LoadTrackingModel(args);
   pipeline::SilhouetteOptions silhouettes = args.silhouettes;
   if (!args.score_size.empty()) silhouettes.score_size = ParseSize(args.score_size, "--score-size");
@@ -199,7 +207,8 @@ int TrackSilhouettes(const TrackArgs& args) {
   progress.Finish();
   session.Finish();
   if (!stature_logged && session.Stature()) LogStature(args, *session.Stature(), session.FramesReadAhead());
-  pipeline::WriteTrackInfo(args.out, *session.Stature(), session.Counts().rows);
+  pipeline::WriteTrackInfo(args.out, *session.Stature(), session.Counts().rows,
+                           session.Counts().facing_against_motion);
   Report(args, session, decode_seconds, Seconds(start), interrupted);
   return interrupted ? kInterruptedExit : 0;
 }
@@ -263,6 +272,8 @@ int TrackLandmarkFile(const TrackArgs& args) {
 
 int RunTrack(const TrackArgs& args) {
   if (args.origin_px.size() != 2) throw Error("--origin-px: expected two numbers U,V");
+  if (!args.camera_out.empty() && !args.landmarks.empty())
+    throw Error("--camera-out writes the camera silhouette tracking used: not with --landmarks");
   return args.landmarks.empty() ? TrackSilhouettes(args) : TrackLandmarkFile(args);
 }
 
@@ -279,6 +290,9 @@ Command RegisterTrack(CLI::App& app) {
                   "(as calibrate --from-video; with --hfov)")
       ->check(CLI::ExistingFile | CLI::IsMember({"auto"}));
   AddWalkCameraOptions(cli, args->walk_camera, false);
+  cli->add_option("--camera-out", args->camera_out,
+                  "Also write the camera tracked with to this camera.yml (with --camera auto: the camera estimated "
+                  "from the walk, to project the track with or to reuse)");
   cli->add_option("--model", args->model, "model.hdm (hdtrack train)")->required()->check(CLI::ExistingFile);
   AddBackgroundOptions(cli, args->background);
   TrackerOptions& tracker = args->session.tracker;
@@ -315,6 +329,11 @@ Command RegisterTrack(CLI::App& app) {
                   "(chromaticity scatter per part, in pixels; 0 = binary silhouettes only)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  cli->add_option("--cue-window", args->silhouettes.cue_window,
+                  "Frames of origin cues (the person's position from the blob) fitted by a straight line, robustly, "
+                  "for each frame's cue: the blob's jumps smoothed out (1 = each frame's own cue)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cli->add_option("--threads", args->silhouettes.threads, "Scoring workers, one OSMesa context each (0 = one per hardware thread)")->capture_default_str();
   cli->add_option("--landmarks", args->landmarks, "Track 2D landmarks (frame,<joint>_u,<joint>_v,...) instead of "
                                                   "silhouettes; --video is then optional (overlay background)")

@@ -3,9 +3,11 @@
 // video shows a dataset-1 walk in a style it never saw (happy).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -83,6 +85,11 @@ std::vector<TrackRow> MeanPoseTrack(const HierarchicalModel& model, std::vector<
   return rows;
 }
 
+// The track's record beside the CSV (track.csv -> track.json).
+nlohmann::json TrackInfo(const std::string& csv) {
+  return nlohmann::json::parse(ReadAll(fs::path(csv).replace_extension(".json").string()));
+}
+
 TEST_F(TrackVideo, HeldOutWalkBelowTheBoundWhichTheMeanPoseMisses) {
   const std::string out = *dir_ / "track.csv";
   ASSERT_EQ(test::RunHdtrack(TrackArgs(*dir_ / "video.mp4", out), *dir_ / "track.log"), 0) << ReadAll(*dir_ / "track.log");
@@ -101,6 +108,62 @@ TEST_F(TrackVideo, HeldOutWalkBelowTheBoundWhichTheMeanPoseMisses) {
   const Evaluation mean_pose = Evaluate(truth, MeanPoseTrack(LoadModel(*dir_ / "model.hdm"), estimate), nullptr);
   std::printf("held-out walk, pelvis-aligned MPJPE: mean pose %.1f mm\n", mean_pose.mpjpe_aligned_mm.mean);
   EXPECT_GT(mean_pose.mpjpe_aligned_mm.mean, kBoundMm);
+  // A forward walk: never taken for walking backwards (the facing test, core/tracker.h).
+  EXPECT_EQ(TrackInfo(out).at("frames_walking_backwards").get<long>(), 0);
+}
+
+// The held-out walk played backwards (its motion lines in reverse order): the person walks
+// backwards, facing the other way from where they move, as on the real sidewalk clip. From
+// the side, where the heading from the motion is 180 degrees off: the facing test turns the
+// figure round early and the tracked heading stays the person's.
+TEST_F(TrackVideo, ABackwardWalkIsTrackedFacingTheWayThePersonFaces) {
+  const std::string text = ReadAll((test::SharedData() / kHeldOut).string());
+  const auto frame_time = text.find("Frame Time:");
+  ASSERT_NE(frame_time, std::string::npos);
+  const auto motion_start = text.find('\n', frame_time) + 1;
+  std::vector<std::string> lines;
+  std::istringstream motion(text.substr(motion_start));
+  for (std::string line; std::getline(motion, line);)
+    if (line.find_first_not_of(" \t\r") != std::string::npos) lines.push_back(line);
+  ASSERT_GT(lines.size(), 120u);
+  std::ofstream backward(*dir_ / "backward.bvh");
+  backward << text.substr(0, motion_start);
+  for (auto line = lines.rbegin(); line != lines.rend(); ++line) backward << *line << "\n";
+  backward.close();
+  const std::string video = *dir_ / "backward.mp4", background = *dir_ / "backward.png";
+  ASSERT_EQ(test::RunHdtrack("-q synth --mocap " + (*dir_ / "backward.bvh") +
+                                 " --view side --size 640x480 --skip-frames 30 --frames 60 --noise 2 --out " + video +
+                                 " --truth " + (*dir_ / "backward-truth.csv") + " --camera-out " +
+                                 (*dir_ / "backward.yml") + " --background-out " + background,
+                             *dir_ / "backward-synth.log"),
+            0)
+      << ReadAll(*dir_ / "backward-synth.log");
+  const std::string out = *dir_ / "backward.csv", log = *dir_ / "backward.log";
+  ASSERT_EQ(test::RunHdtrack("track --video " + video + " --camera " + (*dir_ / "backward.yml") + " --model " +
+                                 (*dir_ / "model.hdm") + " --background " + background + " --out " + out,
+                             log),
+            0)
+      << ReadAll(log);
+  const std::vector<TrackRow> truth = ReadTrackCsv(*dir_ / "backward-truth.csv"), estimate = ReadTrackCsv(out);
+  ASSERT_EQ(estimate.size(), truth.size());
+  // The truth faces against its motion (a check of the test's own walk).
+  const Eigen::Vector3d travel = truth.back().pose->col(J(Joint::Pelvis)) - truth.front().pose->col(J(Joint::Pelvis));
+  const double motion_heading = std::atan2(travel.y(), travel.x());
+  EXPECT_GT(std::abs(std::remainder(PoseHeading(*truth[30].pose) - motion_heading, 2 * std::numbers::pi)), std::numbers::pi / 2);
+  int facing_right = 0, compared = 0;
+  for (size_t f = 15; f < truth.size(); ++f) {
+    if (!estimate[f].pose) continue;
+    ++compared;
+    facing_right += std::abs(std::remainder(PoseHeading(*estimate[f].pose) - PoseHeading(*truth[f].pose), 2 * std::numbers::pi)) <
+                    std::numbers::pi / 2;
+  }
+  const long backwards = TrackInfo(out).at("frames_walking_backwards").get<long>();
+  std::printf("backward walk: %d of %d frames from 15 on facing the person's way, %ld tracked as walking backwards\n",
+              facing_right, compared, backwards);
+  EXPECT_GE(compared, 40);
+  EXPECT_GE(facing_right, compared - 2);
+  EXPECT_GE(backwards, 40);
+  EXPECT_NE(ReadAll(log).find("walks backwards"), std::string::npos) << ReadAll(log);
 }
 
 TEST_F(TrackVideo, SameSeedGivesAnIdenticalCsv) {
@@ -151,11 +214,6 @@ TEST_F(TrackVideo, TwentyEmptyFramesAreNoPersonRowsThenTrackingResumes) {
       Evaluate(after_truth, MeanPoseTrack(LoadModel(*dir_ / "model.hdm"), after_estimate), nullptr).mpjpe_aligned_mm.mean;
   std::printf("after the gap: tracked %.1f mm, mean pose %.1f mm\n", after, mean_pose);
   EXPECT_LT(after, 0.9 * mean_pose);
-}
-
-// The track's record beside the CSV (track.csv -> track.json).
-nlohmann::json TrackInfo(const std::string& csv) {
-  return nlohmann::json::parse(ReadAll(fs::path(csv).replace_extension(".json").string()));
 }
 
 // The walker enters after 1.5 s of the empty scene: the stature comes from the frames that

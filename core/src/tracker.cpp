@@ -44,6 +44,31 @@ int SearchCumulative(const Eigen::Ref<const Eigen::VectorXd>& cumulative, int si
   return std::min(static_cast<int>(found - begin), size - 1);
 }
 
+// The time-reversed chain of `transition` (row k = p(next | k)), transposed like
+// transition_t_: p_rev(j | k) = pi_j a_jk / pi_k, pi the stationary distribution
+// (power iteration from uniform). A state the chain never reaches keeps its forward row.
+Eigen::MatrixXd ReverseTransitionsT(const Eigen::MatrixXd& transition) {
+  const int k = static_cast<int>(transition.rows());
+  Eigen::VectorXd stationary = Eigen::VectorXd::Constant(k, 1.0 / k);
+  for (int iteration = 0; iteration < 1000; ++iteration) {
+    Eigen::VectorXd next = transition.transpose() * stationary;
+    next /= next.sum();
+    const double change = (next - stationary).cwiseAbs().sum();
+    stationary = next;
+    if (change < 1e-12) break;
+  }
+  Eigen::MatrixXd reverse_t(k, k);  // column from = p_rev(. | from)
+  for (int from = 0; from < k; ++from) {
+    double sum = 0;
+    for (int to = 0; to < k; ++to) sum += reverse_t(to, from) = stationary[to] * transition(to, from);
+    if (stationary[from] > 1e-12 && sum > 0)
+      reverse_t.col(from) /= sum;
+    else
+      reverse_t.col(from) = transition.row(from).transpose();
+  }
+  return reverse_t;
+}
+
 }  // namespace
 
 Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
@@ -80,7 +105,7 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
   int max_part_dims = 0;
   for (int node = 1; node < model.NodeCount(); ++node) max_part_dims = std::max(max_part_dims, model.Node(node).Dims());
   const int batch = std::max({n_, options.part_samples + 1, options.placement_samples + 1, 2 * max_part_dims + 1,
-                              kPlacementPolishCandidates});
+                              kPlacementPolishCandidates, 2 * k_});
   placement_offsets_.resize(3, std::max(options.placement_samples + 1, kPlacementPolishCandidates));
   placement_headings_.resize(std::max(options.placement_samples + 1, kPlacementPolishCandidates));
   costs_.resize(batch);
@@ -90,6 +115,7 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
   sorted_costs_.resize(batch);
   candidates_.assign(batch, Pose::Zero());
   transition_t_ = model.RootHmm().Transition().transpose();
+  reverse_transition_t_ = ReverseTransitionsT(model.RootHmm().Transition());
   memberships_.resize(k_, n_);
   weighted_membership_.resize(k_);
   next_state_.resize(k_);
@@ -171,11 +197,17 @@ double Tracker::StartHeading(int index) {
   if (model_.View() == ModelView::Front) return 0;
   if (model_.View() == ModelView::Side) return motion_heading_ && std::cos(*motion_heading_) < 0 ? kPi : 0;
   if (!options_.estimate_heading) return options_.fixed_heading_rad;
-  if (motion_heading_) return WrapAngle(*motion_heading_ + options_.start_heading_sigma_rad * normal_(rng_));
+  if (start_heading_) return WrapAngle(*start_heading_ + options_.start_heading_sigma_rad * normal_(rng_));
+  if (motion_heading_) return WrapAngle(FacingTarget() + options_.start_heading_sigma_rad * normal_(rng_));
   // Unknown direction: spread over the circle (golden-ratio sequence, so every
   // Gaussian's block of samples covers it).
   constexpr double kGolden = 0.6180339887498949;
   return WrapAngle(2 * kPi * (std::fmod(index * kGolden + heading_phase_, 1.0)) - kPi);
+}
+
+double Tracker::FacingTarget() const {
+  const double motion = motion_heading_.value_or(estimate_heading_);
+  return facing_against_motion_ ? WrapAngle(motion + kPi) : motion;
 }
 
 bool Tracker::HeadingIsEstimated() const {
@@ -213,6 +245,8 @@ void Tracker::StartParticles() {
     }
   }
   heading_checked_ = motion_heading_.has_value();
+  start_heading_.reset();
+  facing_frames_ = 0;
   lost_run_ = 0;
   have_previous_root_ = have_velocity_ = false;
 }
@@ -223,7 +257,8 @@ void Tracker::PredictParticles() {
   // belonging to each Gaussian: L = A^T (M f).
   for (int i = 0; i < n_; ++i) mixture.Membership(coords_.col(i), memberships_.col(i));
   weighted_membership_.noalias() = memberships_ * fitness_.head(n_);
-  next_state_.noalias() = transition_t_ * weighted_membership_;
+  const Eigen::MatrixXd& transition_t = facing_against_motion_ ? reverse_transition_t_ : transition_t_;
+  next_state_.noalias() = transition_t * weighted_membership_;
 
   // n - recovery samples by fitness (systematic resampling).
   const int resampled = n_ - recovery_;
@@ -237,7 +272,7 @@ void Tracker::PredictParticles() {
     const int i = SearchCumulative(cumulative_, n_, total * (start + s) / resampled);
     // Current cluster k' ~ p(k' | r_i), next cluster j ~ a_k'j.
     const int from = SampleCategorical(memberships_.col(i));
-    const int to = SampleCategorical(transition_t_.col(from));
+    const int to = SampleCategorical(transition_t.col(from));
     auto r = next_coords_.col(s);
     r = coords_.col(i);
     if (options_.hmm_drift && to != from) r += mixture.Mean(to) - mixture.Mean(from);
@@ -249,8 +284,8 @@ void Tracker::PredictParticles() {
                                                              options_.height_sigma_mm * normal_(rng_));
     double heading = headings_[i];
     if (heading_moves) {
-      if (motion_heading_ && motion_heading_exact_)
-        heading += options_.heading_motion_pull * WrapAngle(*motion_heading_ - heading);
+      if (motion_heading_ && motion_heading_exact_ && !facing_undecided_)
+        heading += options_.heading_motion_pull * WrapAngle(FacingTarget() - heading);
       heading += options_.heading_sigma_rad * normal_(rng_);
     }
     next_headings_[s] = WrapAngle(heading);
@@ -559,6 +594,63 @@ void Tracker::RefinePlacement(PoseScorer& scorer) {
   estimate_heading_ = std::atan2(sin_sum, cos_sum);
 }
 
+void Tracker::StartAndWeigh(PoseScorer& scorer) {
+  StartParticles();
+  WeighParticles(scorer);
+  for (int round = 0; round < options_.start_iterations; ++round) {
+    EstimateFromParticles();
+    PredictParticles();
+    WeighParticles(scorer);
+  }
+  info_.started = true;
+}
+
+bool Tracker::TestFacing(PoseScorer& scorer, double cost_scale) {
+  if (options_.facing_test_interval <= 0 || !HeadingIsEstimated()) return false;
+  // The motion turned against the facing: the person turned around or walks backwards. Until
+  // the test says which, no pull (it would turn the figure through a frontal view) and a test
+  // every frame.
+  const bool reversed = motion_heading_ && motion_heading_exact_ &&
+                        std::abs(WrapAngle(FacingTarget() - estimate_heading_)) > kPi / 2;
+  if (reversed && !facing_undecided_) facing_evidence_ = 0;
+  facing_undecided_ = reversed;
+  if (!facing_undecided_ && ++facing_frames_ < options_.facing_test_interval) return false;
+  facing_frames_ = 0;
+  // Every Gaussian's mean at the estimate's placement, facing as estimated and turned around.
+  const GaussianMixture& mixture = model_.Root().Mixture();
+  const double turned = WrapAngle(estimate_heading_ + kPi);
+  for (int c = 0; c < k_; ++c) {
+    model_.PoseFromRoot(mixture.Mean(c), scratch_pose_);
+    ModelPoseToWorld(scratch_pose_, estimate_offset_, estimate_heading_, candidates_[c]);
+    ModelPoseToWorld(scratch_pose_, estimate_offset_, turned, candidates_[k_ + c]);
+  }
+  scorer.Score(std::span<const Pose>(candidates_.data(), 2 * k_), std::span<double>(costs_.data(), 2 * k_));
+  info_.scored += 2 * k_;
+  const double kept_cost = costs_.head(k_).minCoeff(), turned_cost = costs_.segment(k_, k_).minCoeff();
+  info_.facing_tested = true;
+  if (!std::isfinite(kept_cost) || !std::isfinite(turned_cost)) return false;
+  const double scale = cost_scale > 0 ? cost_scale : 1.0;
+  // Evidence for the facing kept is capped at the threshold, so that a change shows within a few tests.
+  facing_evidence_ = std::max(-options_.facing_flip_evidence,
+                              options_.facing_evidence_decay * facing_evidence_ + (kept_cost - turned_cost) / scale);
+  info_.facing_evidence = facing_evidence_;
+  if (facing_undecided_ && facing_evidence_ <= -options_.facing_flip_evidence) {
+    // Still facing the same way: it is the motion that turned (walking backwards, or forward again).
+    facing_against_motion_ = !facing_against_motion_;
+    facing_undecided_ = false;
+    return false;
+  }
+  if (facing_evidence_ <= options_.facing_flip_evidence) return false;
+  // Turn around: the particles restart facing the other way (when the motion had turned too,
+  // the person turned with it: the facing relative to the motion stays).
+  facing_evidence_ = 0;
+  if (motion_heading_ && !facing_undecided_) facing_against_motion_ = !facing_against_motion_;
+  facing_undecided_ = false;
+  start_heading_ = turned;
+  info_.facing_flipped = true;
+  return true;
+}
+
 TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scorer) {
   ++frame_;
   info_ = {};
@@ -568,6 +660,8 @@ TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scor
     lost_run_ = 0;
     cue_history_.clear();
     motion_heading_.reset();
+    facing_against_motion_ = facing_undecided_ = false;
+    facing_evidence_ = 0;
     out.status = TrackStatus::NoPerson;
     out.stature_mm = StatureMm();
     return out;
@@ -579,29 +673,27 @@ TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scor
   motion_heading_exact_ = observation.origin_has_depth;
 
   if (!started_) {
-    StartParticles();
-    WeighParticles(scorer);
-    for (int round = 0; round < options_.start_iterations; ++round) {
-      EstimateFromParticles();
-      PredictParticles();
-      WeighParticles(scorer);
-    }
+    StartAndWeigh(scorer);
     started_ = true;
-    info_.started = true;
   } else {
     if (motion_heading_ && !heading_checked_ && HeadingIsEstimated()) {
       // The first motion heading: re-seed the headings when the particles settled on another direction.
       heading_checked_ = true;
-      if (std::abs(WrapAngle(estimate_heading_ - *motion_heading_)) > options_.heading_reseed_rad) {
+      const double target = FacingTarget();
+      if (std::abs(WrapAngle(estimate_heading_ - target)) > options_.heading_reseed_rad) {
         for (int i = 0; i < n_; ++i)
-          headings_[i] = WrapAngle(*motion_heading_ + options_.start_heading_sigma_rad * normal_(rng_));
-        estimate_heading_ = *motion_heading_;
+          headings_[i] = WrapAngle(target + options_.start_heading_sigma_rad * normal_(rng_));
+        estimate_heading_ = target;
       }
     }
     PredictParticles();
     WeighParticles(scorer);
   }
   EstimateFromParticles();
+  if (!info_.started && TestFacing(scorer, observation.cost_scale)) {
+    StartAndWeigh(scorer);  // turned around: the poses too, not only the headings
+    EstimateFromParticles();
+  }
   UpdateVelocity();
   ModelPoseToWorld(estimate_model_, estimate_offset_, estimate_heading_, out.root_only);
   if (options_.placement_samples > 0) RefinePlacement(scorer);
@@ -622,6 +714,7 @@ TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scor
   out.normalised = normalised_scratch_;
   out.pelvis = world.col(J(Joint::Pelvis));
   out.heading = estimate_heading_;
+  out.facing_against_motion = facing_against_motion_;
   if (out.confidence < options_.lost_confidence) {
     out.status = TrackStatus::Lost;
     if (++lost_run_ >= options_.lost_frames_to_restart) started_ = false;

@@ -39,6 +39,11 @@ bool TrackerOptions::IsValid(std::string* why) const {
          check.That(heading_window >= 2, "heading_window", "must be >= 2 (a direction needs two positions)",
                     heading_window) &&
          non_negative(heading_reseed_rad, "heading_reseed_rad") && share(heading_motion_pull, "heading_motion_pull") &&
+         check.That(facing_test_interval >= 0, "facing_test_interval", "must be >= 0 (0 = off)",
+                    facing_test_interval) &&
+         share(facing_evidence_decay, "facing_evidence_decay") &&
+         check.That(std::isfinite(facing_flip_evidence) && facing_flip_evidence > 0, "facing_flip_evidence",
+                    "must be finite and > 0", facing_flip_evidence) &&
          check.That(placement_samples >= 0, "placement_samples", "must be >= 0 (0 = off)", placement_samples) &&
          check.That(polish_iterations >= 0, "polish_iterations", "must be >= 0 (0 = off)", polish_iterations) &&
          positive(polish_step, "polish_step") &&
@@ -85,6 +90,9 @@ const std::array kFields = std::to_array<TrackerOptionField>({
     {"heading_window", &O::heading_window},
     {"heading_reseed_rad", &O::heading_reseed_rad},
     {"heading_motion_pull", &O::heading_motion_pull},
+    {"facing_test_interval", &O::facing_test_interval},
+    {"facing_evidence_decay", &O::facing_evidence_decay},
+    {"facing_flip_evidence", &O::facing_flip_evidence},
     {"placement_samples", &O::placement_samples},
     {"polish_iterations", &O::polish_iterations},
     {"polish_step", &O::polish_step},

@@ -96,7 +96,8 @@ void GaitAnglesOutput::Close() {
   if (!plot_path_.empty() && !plot_rows_.empty()) WriteGaitAnglesPlot(plot_path_, plot_rows_);
 }
 
-void WriteTrackInfo(const std::string& csv_path, const StatureEstimate& stature, long frames) {
+void WriteTrackInfo(const std::string& csv_path, const StatureEstimate& stature, long frames,
+                    long frames_walking_backwards) {
   std::filesystem::path path(csv_path);
   path.replace_extension(".json");
   nlohmann::json info;
@@ -106,6 +107,7 @@ void WriteTrackInfo(const std::string& csv_path, const StatureEstimate& stature,
   info["stature_frames_rejected"] = stature.frames_rejected;
   if (!stature.why_fallback.empty()) info["stature_why_fallback"] = stature.why_fallback;
   info["frames"] = frames;
+  info["frames_walking_backwards"] = frames_walking_backwards;
   WriteFileAtomically(path.string(), info.dump(2) + "\n");
 }
 

@@ -2,9 +2,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 
 #include "hdtrack/core/error.h"
+#include "hdtrack/core/log.h"
 #include "hdtrack/core/options_check.h"
 
 namespace hdtrack::pipeline {
@@ -167,6 +169,20 @@ void TrackSession::Track(const FrameInput& frame) {
   start = Clock::now();
   const TrackerFrame result = tracker_->Step(observation, *scorer_);
   timing_.track += Seconds(start);
+  if (result.pose && result.facing_against_motion != facing_against_motion_) {
+    facing_against_motion_ = result.facing_against_motion;
+    LogInfo("frame " + std::to_string(frame.index) +
+            (facing_against_motion_ ? ": the person faces against the direction they move (walks backwards); "
+                                      "tracked facing that way, the walk played backward"
+                                    : ": the person faces the direction they move again"));
+  }
+  counts_.facing_against_motion += result.pose && result.facing_against_motion;
+  if (result.info.facing_tested) {
+    char text[160];
+    std::snprintf(text, sizeof text, "frame %ld: facing evidence %+.4f (> 0: turned around fits better)%s", frame.index,
+                  result.info.facing_evidence, result.info.facing_flipped ? ", turned around" : "");
+    LogVerbose(text);
+  }
 
   start = Clock::now();
   TrackRow row;

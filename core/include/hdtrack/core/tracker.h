@@ -59,7 +59,22 @@
 // samples, and re-seeds the particles' headings once when it disagrees with the
 // estimate by more than heading_reseed_rad; the particles refine it frame by frame,
 // each frame pulled heading_motion_pull of the way toward the motion heading
-// (a person walks where they face).
+// (a person walks where they face) — unless the silhouette says otherwise:
+// Facing (beyond the paper): every facing_test_interval frames the root mixture's k
+// means (every phase of the gait) are weighed at the estimate's placement, once at
+// its heading and once turned by pi. The best cost of each, over the observation's
+// cost scale, says which way the person faces whatever the gait phase; the
+// difference (turned better: > 0) adds to an evidence decaying by
+// facing_evidence_decay per test. Above facing_flip_evidence the particles restart
+// turned around, and the facing relative to the motion flips: facing against it
+// (walking backwards) the motion pull goes toward the motion heading + pi and the
+// root HMM's transitions run backwards (the time-reversed chain: the walk played
+// backward). When the motion heading turns more than 90 degrees from the estimate
+// (turned around, or walking backwards?) the pull stops and the test runs every
+// frame with a fresh evidence until it decides: below -facing_flip_evidence the
+// person still faces the same way and the facing relative to the motion flips;
+// above it the particles turn around. The evidence for the facing kept is capped at
+// -facing_flip_evidence so that a change shows within a few tests.
 // Stature (beyond the paper): given, or the median of the observations'
 // per-frame stature measurements over the first stature_frames frames.
 //
@@ -126,6 +141,9 @@ struct TrackerOptions {
   int heading_window = 15;             // frames of cue history for the motion heading
   double heading_reseed_rad = 0.5;     // re-seed headings when the first motion heading is this far off
   double heading_motion_pull = 0.1;    // per frame, headings move this share toward the motion heading
+  int facing_test_interval = 5;        // frames between facing tests (0 = off: facing = motion)
+  double facing_evidence_decay = 0.7;  // per test, the facing evidence keeps this share
+  double facing_flip_evidence = 0.05;  // turn around when the evidence exceeds this (cost-scale units)
   // Placement refinement (beyond the paper): before the parts, samples of the
   // offset and heading around the estimate, weighed, fitness-weighted mean.
   int placement_samples = 15;          // 0 disables
@@ -152,6 +170,9 @@ struct TrackerStepInfo {  // diagnostics
   double min_cost = 0, estimate_cost = 0, fitness_c = 0, effective_samples = 0;
   int scored = 0;     // PoseScorer candidates this frame
   bool started = false;  // particles (re)started this frame
+  bool facing_tested = false;   // the facing test ran this frame
+  double facing_evidence = 0;   // after it (> 0: turned around fits better)
+  bool facing_flipped = false;  // and turned the particles around
 };
 
 struct TrackerFrame {
@@ -162,6 +183,7 @@ struct TrackerFrame {
   Pose root_only = Pose::Zero();   // the root estimate before refinement, world mm
   Eigen::Vector3d pelvis = Eigen::Vector3d::Zero();
   double heading = 0;
+  bool facing_against_motion = false;  // the person faces away from where they move (walks backwards)
   double stature_mm = 0;
   TrackerStepInfo info;
 };
@@ -191,6 +213,8 @@ class Tracker {
   // of the first frames, read ahead): starting samples are headed along it.
   // exact = false: only its sense along a parallel view is known.
   void SetMotionHeadingHint(double heading, bool exact = true);
+  // The person faces against the motion heading (the facing test turned them around).
+  bool FacingAgainstMotion() const { return facing_against_motion_; }
 
  private:
   void ModelPoseToNormalised(const Pose& model_pose, Pose& normalised) const;
@@ -199,6 +223,12 @@ class Tracker {
   void UpdateMotionHeading(const Eigen::Vector2d& position);
   bool HeadingIsEstimated() const;
   double StartHeading(int index);
+  // Where the headings are pulled: the motion heading, turned by pi when facing against it.
+  double FacingTarget() const;
+  // Start (or restart) the particles and weigh them, with the start iterations.
+  void StartAndWeigh(PoseScorer& scorer);
+  // The facing test (see the top of this file); true when it turned the particles around.
+  bool TestFacing(PoseScorer& scorer, double cost_scale);
   void StartParticles();
   void PredictParticles();
   void DrawRecoverySample(int component, int slot);
@@ -237,6 +267,11 @@ class Tracker {
   std::optional<double> motion_heading_;
   bool motion_heading_exact_ = true;  // false: only its sense along the view is known
   bool heading_checked_ = false;
+  bool facing_against_motion_ = false;
+  bool facing_undecided_ = false;             // the motion turned against the facing: which changed?
+  double facing_evidence_ = 0;
+  int facing_frames_ = 0;                     // since the last facing test
+  std::optional<double> start_heading_;       // a restart's heading (turned around), once
   std::vector<double> stature_samples_;
   double estimated_stature_mm_ = 0;
 
@@ -252,6 +287,7 @@ class Tracker {
   std::vector<Pose> candidates_;
   // HMM guidance.
   Eigen::MatrixXd transition_t_;             // A^T: column k = p(next | k)
+  Eigen::MatrixXd reverse_transition_t_;     // the time-reversed chain's, for walking backwards
   Eigen::MatrixXd memberships_;              // k x n, p(cluster | sample)
   Eigen::VectorXd weighted_membership_, next_state_, membership_, component_cumulative_;
   std::vector<int> component_order_;

@@ -119,6 +119,8 @@ class GaitAnglesOutput : public TrackOutput {
 
 // `track.json` beside `csv_path` (its extension replaced): the stature, where it came from
 // and from how many frames, and the number of rows. Written atomically.
-void WriteTrackInfo(const std::string& csv_path, const StatureEstimate& stature, long frames);
+// frames_walking_backwards: frames tracked facing against the direction of motion (core/tracker.h).
+void WriteTrackInfo(const std::string& csv_path, const StatureEstimate& stature, long frames,
+                    long frames_walking_backwards = 0);
 
 }  // namespace hdtrack::pipeline

@@ -65,6 +65,7 @@ struct SessionOptions {
 struct SessionCounts {
   long frames_in = 0;  // frames tracked
   long rows = 0, ok = 0, lost = 0, no_person = 0;  // rows emitted
+  long facing_against_motion = 0;  // frames tracked facing away from the motion (walking backwards)
 };
 
 // Where the time goes (seconds), for the caller's report.
@@ -131,6 +132,7 @@ class TrackSession {
   std::optional<StatureEstimate> stature_;
   SessionCounts counts_;
   SessionTiming timing_;
+  bool facing_against_motion_ = false;  // the last tracked frame's
 };
 
 }  // namespace hdtrack::pipeline
