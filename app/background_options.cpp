@@ -40,11 +40,17 @@ seg::BackgroundSource BackgroundSourceFrom(const BackgroundArgs& args) {
 seg::SegmenterOptions SegmenterOptionsFrom(const BackgroundArgs& args) { return args.segmenter; }
 
 seg::Segmenter MakeSegmenterFrom(const BackgroundArgs& args, const std::string& video_path,
-                                 const seg::SegmenterOptions& options) {
+                                 const seg::SegmenterOptions& options, seg::BackgroundEstimate* reuse) {
   const seg::BackgroundSource source = BackgroundSourceFrom(args);
+  const bool estimated = source.kind == seg::BackgroundSource::Kind::Estimate;
+  if (estimated && reuse && !reuse->image.empty()) {
+    LogInfo("background: the estimate from " + video_path + " made for the camera, used again");
+    return seg::Segmenter(seg::BackgroundFromImage(reuse->image, options.model), reuse->image, options);
+  }
   LogInfo("background: " + source.Describe(video_path));
   seg::BackgroundEstimate estimate;
   seg::Segmenter segmenter = seg::MakeSegmenter(source, video_path, options, &estimate);
+  if (estimated && reuse) *reuse = estimate;
   if (args.background_out.empty()) return segmenter;
   if (source.kind == seg::BackgroundSource::Kind::Estimate) {
     seg::SaveBackgroundEstimate(estimate, args.background_out);

@@ -33,8 +33,10 @@ seg::SegmenterOptions SegmenterOptionsFrom(const BackgroundArgs& args);
 
 // The segmenter for `video_path` from the options: trains (or, with --background auto,
 // estimates) the background, logs where it came from and writes --background-out (for an
-// estimate with its record, <stem>.json).
+// estimate with its record, <stem>.json). With `reuse`, an estimate is made once per run:
+// when `reuse` holds one (an earlier call's, for the same video) it is used again, else the
+// one made is kept there (`track --camera auto --background auto` estimates the camera first).
 seg::Segmenter MakeSegmenterFrom(const BackgroundArgs& args, const std::string& video_path,
-                                 const seg::SegmenterOptions& options);
+                                 const seg::SegmenterOptions& options, seg::BackgroundEstimate* reuse = nullptr);
 
 }  // namespace hdtrack::app

@@ -156,8 +156,9 @@ int TrackSilhouettes(const TrackArgs& args) {
   if (args.video.empty() || args.camera.empty())
     throw Error("silhouette tracking needs --video and --camera (or give --landmarks)");
   const double given_stature = args.session.tracker.stature_mm;
-  const Camera camera =
-      LoadOrEstimateCamera(args.camera, args.video, args.background, {given_stature, args.walk_camera.hfov_deg});
+  seg::BackgroundEstimate background_estimate;  // with --camera auto --background auto: estimated once
+  const Camera camera = LoadOrEstimateCamera(args.camera, args.video, args.background,
+                                             {given_stature, args.walk_camera.hfov_deg}, &background_estimate);
   if (!args.camera_out.empty()) {
     SaveCamera(camera, args.camera_out);
     LogInfo("camera written to " + args.camera_out);
@@ -166,7 +167,8 @@ int TrackSilhouettes(const TrackArgs& args) {
   pipeline::SilhouetteOptions silhouettes = args.silhouettes;
   if (!args.score_size.empty()) silhouettes.score_size = ParseSize(args.score_size, "--score-size");
   CheckOptions(silhouettes);
-  seg::Segmenter segmenter = MakeSegmenterFrom(args.background, args.video, SegmenterOptionsFrom(args.background));
+  seg::Segmenter segmenter =
+      MakeSegmenterFrom(args.background, args.video, SegmenterOptionsFrom(args.background), &background_estimate);
 
   VideoReader video(args.video);  // the tracking pass: each frame decoded once, read ahead and tracked
   if (video.Width() != camera.width || video.Height() != camera.height)
@@ -329,11 +331,6 @@ Command RegisterTrack(CLI::App& app) {
                   "(chromaticity scatter per part, in pixels; 0 = binary silhouettes only)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  cli->add_option("--cue-window", args->silhouettes.cue_window,
-                  "Frames of origin cues (the person's position from the blob) fitted by a straight line, robustly, "
-                  "for each frame's cue: the blob's jumps smoothed out (1 = each frame's own cue)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
   cli->add_option("--threads", args->silhouettes.threads, "Scoring workers, one OSMesa context each (0 = one per hardware thread)")->capture_default_str();
   cli->add_option("--landmarks", args->landmarks, "Track 2D landmarks (frame,<joint>_u,<joint>_v,...) instead of "
                                                   "silhouettes; --video is then optional (overlay background)")

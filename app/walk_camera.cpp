@@ -88,10 +88,10 @@ void AddWalkCameraOptions(CLI::App* cli, WalkCameraArgs& args, bool stature_opti
 }
 
 calib::WalkCalibration CameraFromWalkVideo(const std::string& video, const BackgroundArgs& background,
-                                           const WalkCameraArgs& args) {
+                                           const WalkCameraArgs& args, seg::BackgroundEstimate* reuse) {
   BackgroundArgs bg = background;
   if (bg.background.empty() && bg.bg_frames.empty()) bg.background = "auto";
-  seg::Segmenter segmenter = MakeSegmenterFrom(bg, video, SegmenterOptionsFrom(bg));
+  seg::Segmenter segmenter = MakeSegmenterFrom(bg, video, SegmenterOptionsFrom(bg), reuse);
   const WalkPoints walk = FindWalkPoints(video, segmenter);
   calib::WalkCalibrationOptions options;
   if (args.stature_mm > 0) options.stature_mm = args.stature_mm;
@@ -108,11 +108,11 @@ calib::WalkCalibration CameraFromWalkVideo(const std::string& video, const Backg
 }
 
 Camera LoadOrEstimateCamera(const std::string& path, const std::string& video, const BackgroundArgs& background,
-                            const WalkCameraArgs& args) {
+                            const WalkCameraArgs& args, seg::BackgroundEstimate* reuse) {
   if (path != "auto") return LoadCamera(path);
   if (video.empty()) throw Error("--camera auto needs --video (the camera is estimated from the walk in it)");
   LogInfo("--camera auto: estimating the camera from the walk in " + video);
-  return CameraFromWalkVideo(video, background, args).camera;
+  return CameraFromWalkVideo(video, background, args, reuse).camera;
 }
 
 }  // namespace hdtrack::app

@@ -20,11 +20,12 @@ void AddWalkCameraOptions(CLI::App* cli, WalkCameraArgs& args, bool stature_opti
 
 // Runs the whole chain on `video` and prints what was assumed, the estimate and its fit.
 // With neither --background nor --bg-frames the background is estimated from the video.
+// `reuse`: as MakeSegmenterFrom's (the background estimate kept for the tracking pass).
 calib::WalkCalibration CameraFromWalkVideo(const std::string& video, const BackgroundArgs& background,
-                                           const WalkCameraArgs& args);
+                                           const WalkCameraArgs& args, seg::BackgroundEstimate* reuse = nullptr);
 
 // `path`, or with "auto" the camera estimated from the walk in `video` (CameraFromWalkVideo).
 Camera LoadOrEstimateCamera(const std::string& path, const std::string& video, const BackgroundArgs& background,
-                            const WalkCameraArgs& args);
+                            const WalkCameraArgs& args, seg::BackgroundEstimate* reuse = nullptr);
 
 }  // namespace hdtrack::app

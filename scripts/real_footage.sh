@@ -29,16 +29,11 @@ if [ ! -f "$model" ]; then
   "$bin" -q train --mocap "$data/mocap" --out "$model"
 fi
 
-# The camera `track --camera auto` estimates, written out (the same estimate: same clip, same
-# background option, same assumed stature and field of view) to project the track with.
-echo "== the camera from the walk"
-"$bin" calibrate --from-video "$clip" --out "$out/camera.yml" --report "$out/camera.json" | tee "$out/camera.txt"
-
-echo "== tracking"
+echo "== tracking (the camera estimated from the walk first, written to camera.yml to project the track with)"
 # shellcheck disable=SC2086
 /usr/bin/time -f "track: wall %e s, peak RSS %M KB" "$bin" track --video "$clip" --camera auto --background auto \
-  --model "$model" --out "$out/track.csv" --overlay "$out/overlay.mp4" --bvh "$out/track.bvh" ${TRACK_ARGS:-} \
-  2>&1 | tee "$out/track.txt"
+  --camera-out "$out/camera.yml" --model "$model" --out "$out/track.csv" --overlay "$out/overlay.mp4" \
+  --bvh "$out/track.bvh" ${TRACK_ARGS:-} 2>&1 | tee "$out/track.txt"
 
 echo "== segmentation masks (the same --background auto)"
 "$bin" -q segment --video "$clip" --background auto --out "$out/masks"

@@ -162,11 +162,10 @@ TEST(SidewalkClip, TrackedWithAnEstimatedCameraAndBackgroundAgainstHandAnnotatio
   const std::string clip = "'" + (test::SharedData() / "video/sidewalk/walk-side.mp4").string() + "'";
   ASSERT_EQ(test::RunHdtrack("-q train --mocap '" + (test::SharedData() / "mocap").string() + "' --out '" +
                                  (dir / "model.hdm") + "'", dir / "train.txt"), 0);
-  // The camera `track --camera auto` estimates (same clip, same defaults), to project with.
-  ASSERT_EQ(test::RunHdtrack("calibrate --from-video " + clip + " --out '" + (dir / "camera.yml") + "'",
-                             dir / "camera.txt"), 0);
-  ASSERT_EQ(test::RunHdtrack("track --video " + clip + " --camera auto --background auto --model '" +
-                                 (dir / "model.hdm") + "' --out '" + (dir / "track.csv") + "'", dir / "track.txt"), 0);
+  // The camera `track --camera auto` estimates, written out to project the track with.
+  ASSERT_EQ(test::RunHdtrack("track --video " + clip + " --camera auto --background auto --camera-out '" +
+                                 (dir / "camera.yml") + "' --model '" + (dir / "model.hdm") + "' --out '" +
+                                 (dir / "track.csv") + "'", dir / "track.txt"), 0);
   ASSERT_EQ(test::RunHdtrack("-q segment --video " + clip + " --background auto --out '" + (dir / "masks") + "'",
                              dir / "segment.txt"), 0);
   const auto annotations = ReadLandmarksCsv(HDTRACK_SIDEWALK_ANNOTATIONS);

@@ -1,6 +1,5 @@
 #include "hdtrack/pipeline/frame_observer.h"
 
-#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -22,8 +21,7 @@ bool SilhouetteOptions::IsValid(std::string* why) const {
                     "must be at least 8x8 pixels", std::to_string(score_size.width) + "x" + std::to_string(score_size.height)) &&
          check.That(threads >= 0, "threads", "must be >= 0 (0 = one per hardware thread)", threads) &&
          check.That(std::isfinite(colour_weight) && colour_weight >= 0, "colour_weight", "must be finite and >= 0",
-                    colour_weight) &&
-         check.That(cue_window >= 1, "cue_window", "must be >= 1 (1 = each frame's own cue)", cue_window);
+                    colour_weight);
 }
 
 SilhouetteObserver::SilhouetteObserver(const Camera& camera, seg::Segmenter segmenter, const SilhouetteOptions& options)
@@ -45,44 +43,6 @@ void SilhouetteObserver::CheckSize(const FrameInput& frame) const {
 
 // Heading from the origin cues of the first stretch of frames with a person; stature
 // readings from every frame showing the whole person on the ground.
-namespace {
-// The cue at `frame` from a straight line through the window's cues (each coordinate against
-// the frame number, least squares, then again without the cues more than 3 median absolute
-// residuals off): a person's motion over a second is nearly uniform, the cue's jumps are not.
-Eigen::Vector3d SmoothedCue(std::deque<std::pair<long, Eigen::Vector3d>>& history, int window, long frame,
-                            const Eigen::Vector3d& cue) {
-  history.emplace_back(frame, cue);
-  while (static_cast<int>(history.size()) > window) history.pop_front();
-  if (history.size() < 3) return cue;
-  const int n = static_cast<int>(history.size());
-  std::vector<double> weight(n, 1.0), residual(n);
-  Eigen::Vector3d fitted = cue;
-  for (int pass = 0; pass < 2; ++pass) {
-    for (int axis = 0; axis < 3; ++axis) {
-      double sw = 0, st = 0, sv = 0, stt = 0, stv = 0;
-      for (int i = 0; i < n; ++i) {
-        const double t = static_cast<double>(history[i].first - frame), v = history[i].second[axis], w = weight[i];
-        sw += w, st += w * t, sv += w * v, stt += w * t * t, stv += w * t * v;
-      }
-      const double det = sw * stt - st * st;
-      const double slope = std::abs(det) > 1e-9 ? (sw * stv - st * sv) / det : 0;
-      fitted[axis] = (sv - slope * st) / sw;  // at t = 0, the current frame
-      if (pass == 0)
-        for (int i = 0; i < n; ++i)
-          residual[i] = (axis == 0 ? 0 : residual[i]) +
-                        std::abs(history[i].second[axis] - (fitted[axis] + slope * (history[i].first - frame)));
-    }
-    if (pass == 0) {
-      std::vector<double> sorted = residual;
-      std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
-      const double limit = 3 * std::max(sorted[n / 2], 1.0);
-      for (int i = 0; i < n; ++i) weight[i] = residual[i] <= limit ? 1.0 : 0.0;
-    }
-  }
-  return fitted;
-}
-}  // namespace
-
 bool SilhouetteObserver::ReadAhead(const FrameInput& frame, double cue_stature_mm, int heading_frames,
                                    int stature_readings) {
   const bool heading_done = first_stretch_over_ || static_cast<int>(cues_.ground_track.size()) >= heading_frames;
@@ -122,12 +82,9 @@ FrameObservation SilhouetteObserver::Observe(const FrameInput& frame, const Trac
   const seg::SegmentResult& segmented = segmenter_.Segment(frame.image);
   FrameObservation observation;
   observation.person = segmented.person.has_value();
-  if (!observation.person) {
-    cue_history_.clear();
-    return observation;
-  }
+  if (!observation.person) return observation;
   if (const auto cue = seg::EstimateOrigin(*segmented.person, camera_, tracker.StatureMm())) {
-    observation.origin_mm = SmoothedCue(cue_history_, options_.cue_window, frame.index, cue->origin_mm);
+    observation.origin_mm = cue->origin_mm;
     if (std::isfinite(cue->apparent_stature_mm)) observation.stature_mm = cue->apparent_stature_mm;
   }
   scorer_->SetForeground(segmented.foreground);

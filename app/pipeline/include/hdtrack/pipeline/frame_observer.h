@@ -1,5 +1,4 @@
 #pragma once
-#include <deque>
 // What a frame tells the tracker (track_session.h): its observation (person or not, origin
 // cue, stature reading, cost scale) and the scorer that weighs candidate poses on it. Two
 // observers: SilhouetteObserver (Horprasert segmentation, seg::EstimateOrigin, the OSMesa
@@ -68,10 +67,6 @@ struct SilhouetteOptions {
   cv::Size score_size{160, 120};  // resolution silhouettes are compared at
   int threads = 0;                // scoring workers (0 = one per hardware thread)
   double colour_weight = 30;      // colour-layout term (0 = binary silhouettes only)
-  // The origin cue given to the tracker: a robust straight-line fit over the last cue_window
-  // frames' cues (of one stretch with a person), taken at the current frame (1 = the frame's
-  // own cue). A person moves smoothly; the blob's bottom and top jump with the segmentation.
-  int cue_window = 1;
 
   bool IsValid(std::string* why) const;
 };
@@ -102,7 +97,6 @@ class SilhouetteObserver : public FrameObserver {
   SilhouetteOptions options_;
   std::unique_ptr<render::SilhouetteScorer> scorer_;  // from Start (needs the stature)
   ReadAheadCues cues_;
-  std::deque<std::pair<long, Eigen::Vector3d>> cue_history_;  // (frame, raw cue) for cue_window
   bool first_stretch_over_ = false;
 };
 
