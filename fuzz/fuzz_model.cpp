@@ -6,11 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include "fuzz_input.h"
-#include "hdtrack/core/hierarchical_model.h"
+#include "hdtrack/core/model/hierarchical_model.h"
 
 namespace {
 
-constexpr std::size_t kPrefixBytes = 20;  // magic, version, header length (model_file.cpp)
+constexpr std::size_t kPrefixBytes = 20;  // magic, version, header length (core/src/io/model_file.cpp)
 
 std::uint64_t Fnv1a64(const unsigned char* data, std::size_t size) {
   std::uint64_t hash = 0xcbf29ce484222325ull;

@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <deque>
 
-#include "hdtrack/core/error.h"
-#include "hdtrack/core/log.h"
-#include "hdtrack/core/options_check.h"
+#include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/log.h"
+#include "hdtrack/core/util/options_check.h"
 
 namespace hdtrack::pipeline {
 namespace {
