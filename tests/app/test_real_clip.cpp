@@ -2,10 +2,14 @@
 // real sidewalk clip tracked end to end against tests/data/sidewalk_annotations.csv.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include <nlohmann/json.hpp>
 
 #include "annotation_eval.h"
 #include "hdtrack/segmentation/background_model.h"
@@ -149,12 +153,22 @@ TEST(SegRealFootageRules, FaintCandidatesStayShadowAndVeryBrightOnesAreForegroun
       << "without the rule the bright patch is a highlight";
 }
 
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 // The sidewalk clip (data README: one woman in black, white wall, dark floor, no calibration,
 // the empty scene only at the end) tracked as a new user would: `track --camera auto
 // --background auto` with the default model, against the hand annotations of 11 frames.
-// Bounds (docs/BENCHMARKS.md, "The real sidewalk clip"): measured 8.2 % of the figure height;
-// the bound leaves 2.5 points for run-to-run variation of the tracker and small changes of the
-// segmentation and the camera estimate, and fails if the figure drifts off her.
+// Bounds (docs/BENCHMARKS.md, "The real sidewalk clip"): with the facing test, measured
+// 8.3 % of the figure height with this seed (7.2-8.3 % over seeds 1-3; 8.2-8.5 % without the
+// test); the bound leaves 1.7 points for run-to-run variation of the tracker and small
+// changes of the segmentation and the camera estimate. The arms, 6.0-7.3 % (9.9-13.4 % when the
+// figure turned round with her backward motion), and the frames tracked as walking backwards
+// (she does from about frame 185 to 345; measured 155) fail if the figure faces the wrong way.
 TEST(SidewalkClip, TrackedWithAnEstimatedCameraAndBackgroundAgainstHandAnnotations) {
   HDTRACK_REQUIRE_DATA("video/sidewalk/walk-side.mp4");
   HDTRACK_REQUIRE_DATA("mocap");
@@ -175,8 +189,13 @@ TEST(SidewalkClip, TrackedWithAnEstimatedCameraAndBackgroundAgainstHandAnnotatio
   const auto coverage = annotate::MeasureSegmentation(annotations, (dir / "masks"), 0, 345);
   std::cout << annotate::Summary(errors, coverage);
   for (const auto& frame : errors.frames) EXPECT_EQ(frame.status, "ok") << "frame " << frame.frame;
-  EXPECT_LT(errors.percent_of_height, 12.0);
-  EXPECT_LT(errors.group_percent[static_cast<int>(annotate::JointGroup::Head)], 4.0);  // measured 2.5
+  EXPECT_LT(errors.percent_of_height, 10.0);
+  EXPECT_LT(errors.group_percent[static_cast<int>(annotate::JointGroup::Head)], 4.0);  // measured 2.2-2.6
+  EXPECT_LT(errors.group_percent[static_cast<int>(annotate::JointGroup::Arms)], 9.0);
+  const auto info = nlohmann::json::parse(ReadText(dir / "track.json"));
+  const long backwards = info.at("frames_walking_backwards").get<long>();
+  EXPECT_GE(backwards, 120);
+  EXPECT_LE(backwards, 175);
   // Measured 92.3 % of the annotated joints in the mask and every frame she is wholly in view
   // segmented whole: bounds under them by what the annotations' own precision allows.
   EXPECT_GE(coverage.JointsInMaskShare(), 0.88);
