@@ -49,6 +49,7 @@ constexpr int kMaxParticles = 100000;
 // takes in its own options structs (their defaults are the command's).
 struct TrackArgs {
   std::string video, camera, model, out, overlay, bvh, landmarks, parallel;
+  std::string camera_out;  // the camera tracked with (the estimate, with --camera auto)
   BackgroundArgs background;
   GaitLabArgs gait_lab;  // --trc, --angles, --angles-plot
   WalkCameraArgs walk_camera;
@@ -124,6 +125,9 @@ void Report(const TrackArgs& args, const pipeline::TrackSession& session, double
                 interrupted ? "interrupted: " : "", counts.rows, wall_seconds, counts.rows / std::max(wall_seconds, 1e-9),
                 counts.ok, counts.lost, counts.no_person, args.out.c_str());
   LogInfo(line);
+  if (counts.facing_against_motion > 0)
+    LogInfo(std::to_string(counts.facing_against_motion) +
+            " frames tracked facing against the direction of motion (walking backwards)");
   if (counts.rows == 0) return;
   const double per_frame_ms = 1000.0 / counts.rows;
   std::snprintf(line, sizeof line,
@@ -154,8 +158,13 @@ int TrackSilhouettes(const TrackArgs& args) {
   if (args.video.empty() || args.camera.empty())
     throw Error("silhouette tracking needs --video and --camera (or give --landmarks)");
   const double given_stature = args.session.tracker.stature_mm;
-  const Camera camera =
-      LoadOrEstimateCamera(args.camera, args.video, args.background, {given_stature, args.walk_camera.hfov_deg});
+  seg::BackgroundEstimate background_estimate;  // with --camera auto --background auto: estimated once
+  const Camera camera = LoadOrEstimateCamera(args.camera, args.video, args.background,
+                                             {given_stature, args.walk_camera.hfov_deg}, &background_estimate);
+  if (!args.camera_out.empty()) {
+    SaveCamera(camera, args.camera_out);
+    LogInfo("camera written to " + args.camera_out);
+  }
   const HierarchicalModel model = LoadTrackingModel(args);
   pipeline::SilhouetteOptions silhouettes = args.silhouettes;
   if (!args.score_size.empty()) silhouettes.score_size = ParseSize(args.score_size, "--score-size");
@@ -164,7 +173,8 @@ int TrackSilhouettes(const TrackArgs& args) {
   else if (!args.root_score_size.empty())
     silhouettes.root_score_size = ParseSize(args.root_score_size, "--root-score-size");
   CheckOptions(silhouettes);
-  seg::Segmenter segmenter = MakeSegmenterFrom(args.background, args.video, SegmenterOptionsFrom(args.background));
+  seg::Segmenter segmenter =
+      MakeSegmenterFrom(args.background, args.video, SegmenterOptionsFrom(args.background), &background_estimate);
 
   VideoReader video(args.video);  // the tracking pass: each frame decoded once, read ahead and tracked
   if (video.Width() != camera.width || video.Height() != camera.height)
@@ -205,7 +215,8 @@ int TrackSilhouettes(const TrackArgs& args) {
   progress.Finish();
   session.Finish();
   if (!stature_logged && session.Stature()) LogStature(args, *session.Stature(), session.FramesReadAhead());
-  pipeline::WriteTrackInfo(args.out, *session.Stature(), session.Counts().rows);
+  pipeline::WriteTrackInfo(args.out, *session.Stature(), session.Counts().rows,
+                           session.Counts().facing_against_motion);
   Report(args, session, decode_seconds, Seconds(start), interrupted);
   return interrupted ? kInterruptedExit : 0;
 }
@@ -269,6 +280,8 @@ int TrackLandmarkFile(const TrackArgs& args) {
 
 int RunTrack(const TrackArgs& args) {
   if (args.origin_px.size() != 2) throw Error("--origin-px: expected two numbers U,V");
+  if (!args.camera_out.empty() && !args.landmarks.empty())
+    throw Error("--camera-out writes the camera silhouette tracking used: not with --landmarks");
   return args.landmarks.empty() ? TrackSilhouettes(args) : TrackLandmarkFile(args);
 }
 
@@ -285,6 +298,9 @@ Command RegisterTrack(CLI::App& app) {
                   "(as calibrate --from-video; with --hfov)")
       ->check(CLI::ExistingFile | CLI::IsMember({"auto"}));
   AddWalkCameraOptions(cli, args->walk_camera, false);
+  cli->add_option("--camera-out", args->camera_out,
+                  "Also write the camera tracked with to this camera.yml (with --camera auto: the camera estimated "
+                  "from the walk, to project the track with or to reuse)");
   cli->add_option("--model", args->model, "model.hdm (hdtrack train)")->required()->check(CLI::ExistingFile);
   AddBackgroundOptions(cli, args->background);
   TrackerOptions& tracker = args->session.tracker;
