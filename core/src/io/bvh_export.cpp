@@ -422,13 +422,17 @@ void WriteBvh(const std::string& path, const Bvh& bvh) {
     for (auto it = children[j].rbegin(); it != children[j].rend(); ++it) stack.push_back(*it);
   }
 
-  std::ostringstream out;
+  // Streamed to the partial file line by line: the text of a long track (20 minutes at
+  // 30 frames/s is about 20 MB) is never held in memory whole.
+  const std::string partial = PartialPath(path);
   {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    if (!out) throw Error(path + ": cannot write (" + partial + " cannot be created; does the folder exist?)");
     out << "HIERARCHY\n";
     WriteJoint(out, bvh, children, 0, 0);
     out << "MOTION\nFrames: " << bvh.num_frames << "\nFrame Time: " << FormatNumber(bvh.frame_time, 9) << "\n";
     std::string line;
-    for (int f = 0; f < bvh.num_frames; ++f) {
+    for (int f = 0; f < bvh.num_frames && out; ++f) {
       const std::span<const double> values = bvh.Frame(f);
       line.clear();
       for (std::size_t k = 0; k < columns.size(); ++k) {
@@ -438,8 +442,14 @@ void WriteBvh(const std::string& path, const Bvh& bvh) {
       line += '\n';
       out << line;
     }
+    out.close();
+    if (!out) {
+      std::error_code ignored;
+      std::filesystem::remove(partial, ignored);
+      throw Error(path + ": writing failed (disk full?); " + partial + " removed");
+    }
   }
-  WriteFileAtomically(path, out.view());
+  CommitPartialFile(partial, path);
 }
 
 void WriteBvh(const std::string& path, const PoseSequence& world_poses_mm, double fps, const BvhExportOptions& options) {
