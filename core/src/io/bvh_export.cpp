@@ -401,6 +401,13 @@ Bvh FitBvh(const PoseSequence& world_poses_mm, double fps, const BvhExportOption
         values[column] = previous ? Unwrap(euler[k], previous[column]) : euler[k];
     }
   }
+  // A long track's poses, fitted rows and motion are each tens of MB: free the poses, and
+  // when every frame has an estimate the fitted rows are the motion.
+  std::vector<Pose>().swap(estimated);
+  if (fitted.size() == static_cast<std::size_t>(bvh.num_frames) * row_size) {
+    bvh.motion = std::move(fitted);
+    return bvh;
+  }
   bvh.motion.resize(static_cast<std::size_t>(bvh.num_frames) * row_size);
   for (int f = 0; f < bvh.num_frames; ++f)
     std::copy_n(fitted.data() + static_cast<std::size_t>(source_row[f]) * row_size, row_size,
