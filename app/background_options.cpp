@@ -28,6 +28,12 @@ void AddBackgroundOptions(CLI::App* cli, BackgroundArgs& args) {
       ->capture_default_str();
   cli->add_option("--min-blob-area", args.segmenter.blob.min_area, "Smallest person blob, pixels")
       ->capture_default_str();
+  cli->add_option("--shadow-uncertain-gain", args.segmenter.model.texture.uncertain_gain,
+                  "Shadow candidates that fail the texture test but keep at least this share of the background's "
+                  "brightness are foreground of uncertain class, which track weighs as neither foreground nor "
+                  "background (1: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1.0));
 }
 
 seg::BackgroundSource BackgroundSourceFrom(const BackgroundArgs& args) {

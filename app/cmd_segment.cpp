@@ -307,7 +307,7 @@ Command RegisterSegment(CLI::App& app) {
   AddBackgroundOptions(cli, args->background);
   cli->add_option("--out", args->out, "Output folder: 000000.png, ... and foreground.csv")->required();
   cli->add_flag("--classes", args->classes, "Also write colour class images to OUT/classes/ "
-                "(black background, white foreground, blue shadow, yellow highlight)");
+                "(black background, white foreground, blue shadow, yellow highlight, orange uncertain)");
   cli->add_option("--update-rate", args->update_rate, "Slow update of background pixels' mean per frame (default 0)");
   cli->add_flag("--parallel", args->parallel, "Classify over all cores");
   cli->add_flag("--no-shadow-texture", args->no_shadow_texture,

@@ -39,17 +39,20 @@ long SadBytes(const uint8_t* a, const uint8_t* b, int n) {
   return total;
 }
 
-long CountZeroMismatch(const uint8_t* a, const uint8_t* b, int n) {
-  const __m128i zero = _mm_setzero_si128();
+long CountMismatch(const uint8_t* figure, const uint8_t* foreground, int n) {
+  const __m128i zero = _mm_setzero_si128(), sure = _mm_set1_epi8(static_cast<char>(255));
   __m128i sum = zero;
   int i = 0;
   for (; i + 16 <= n; i += 16) {
-    const __m128i za = _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a + i)), zero);
-    const __m128i zb = _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b + i)), zero);
-    sum = _mm_add_epi64(sum, _mm_sad_epu8(_mm_xor_si128(za, zb), zero));  // 255 per mismatch
+    const __m128i f = _mm_loadu_si128(reinterpret_cast<const __m128i*>(foreground + i));
+    const __m128i outside = _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(figure + i)), zero);
+    const __m128i background = _mm_cmpeq_epi8(f, zero), foreground_sure = _mm_cmpeq_epi8(f, sure);
+    // figure over background, or sure foreground outside the figure: 255 per mismatch
+    const __m128i mismatch = _mm_or_si128(_mm_andnot_si128(outside, background), _mm_and_si128(outside, foreground_sure));
+    sum = _mm_add_epi64(sum, _mm_sad_epu8(mismatch, zero));
   }
   long total = (_mm_cvtsi128_si64(sum) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(sum, sum))) / 255;
-  for (; i < n; ++i) total += (a[i] == 0) != (b[i] == 0);
+  for (; i < n; ++i) total += figure[i] == 0 ? foreground[i] == 255 : foreground[i] == 0;
   return total;
 }
 
@@ -136,7 +139,7 @@ void ScoringWorker::ScoreBlocks(const ScoringSetup& setup, const ScoringBatch& b
       long mismatched = 0;
       for (int r = 0; r < setup.height; ++r) {
         s.label_rows[r] = s.renderer.TileRow(k, r);
-        mismatched += CountZeroMismatch(s.label_rows[r], batch.foreground + static_cast<size_t>(r) * setup.width,
+        mismatched += CountMismatch(s.label_rows[r], batch.foreground + static_cast<size_t>(r) * setup.width,
                                         setup.width);
       }
       double cost = static_cast<double>(mismatched);

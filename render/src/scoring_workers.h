@@ -37,8 +37,10 @@ class PolygonRendererGl;
 
 // Sum |a[i] - b[i]| over n bytes (psadbw, 16 at a time).
 long SadBytes(const uint8_t* a, const uint8_t* b, int n);
-// Number of the n bytes where exactly one of a[i], b[i] is zero.
-long CountZeroMismatch(const uint8_t* a, const uint8_t* b, int n);
+// Number of the n pixels where a figure (0 outside, else any label) and a foreground (0, 255,
+// or another value where uncertain) disagree: figure over 0, or 255 outside the figure. With a
+// 0/255 foreground, the pixels where exactly one of the two is zero.
+long CountMismatch(const uint8_t* figure, const uint8_t* foreground, int n);
 
 // The colour-layout term of a labelled rendering (beyond the paper): over the pixels
 // inside both the figure and the foreground (within `box`), the chromaticity scatter

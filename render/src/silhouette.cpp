@@ -135,6 +135,7 @@ struct SilhouetteScorer::Impl {
   cv::Mat foreground;
   cv::Mat chroma;  // CV_8UC2, scoring size
   cv::Mat small_colour;
+  cv::Mat sure_full, sure_small;  // SetForeground with uncertain pixels
   ColourBox box;   // the foreground's bounding box
   bool have_colour = false;  // SetColour called since the last SetForeground
   std::unique_ptr<ProcessWorkers> processes;
@@ -155,15 +156,33 @@ SilhouetteScorer::SilhouetteScorer(const Camera& camera, const BodyShape& shape,
 
 SilhouetteScorer::~SilhouetteScorer() = default;
 
-void SilhouetteScorer::SetForeground(const cv::Mat& mask) {
+void SilhouetteScorer::SetForeground(const cv::Mat& mask, const cv::Mat& uncertain) {
   Impl& m = *impl_;
   const uint8_t* buffer = m.foreground.data;
-  if (mask.type() != CV_8UC1 || mask.cols != m.camera_width || mask.rows != m.camera_height)
-    throw Error("SilhouetteScorer::SetForeground: expected a CV_8U mask of the camera's size " +
-                std::to_string(m.camera_width) + "x" + std::to_string(m.camera_height) + ", got " +
-                std::to_string(mask.cols) + "x" + std::to_string(mask.rows) + " with " +
-                std::to_string(mask.channels()) + " channel(s)");
+  const auto expect = [&](const cv::Mat& image, const char* what) {
+    if (image.type() != CV_8UC1 || image.cols != m.camera_width || image.rows != m.camera_height)
+      throw Error(std::string("SilhouetteScorer::SetForeground: expected ") + what +
+                  " of the camera's size " + std::to_string(m.camera_width) + "x" + std::to_string(m.camera_height) +
+                  ", got " + std::to_string(image.cols) + "x" + std::to_string(image.rows) + " with " +
+                  std::to_string(image.channels()) + " channel(s)");
+  };
+  expect(mask, "a CV_8U mask");
   DownsampleMask(mask, m.setup.width, m.setup.height, m.foreground);
+  if (!uncertain.empty()) {
+    expect(uncertain, "an uncertain-pixel CV_8U mask");
+    if (cv::countNonZero(uncertain) > 0) {
+      // Scoring pixels at least half of whose footprint is sure foreground stay 255; the rest
+      // of the foreground becomes uncertain (128), which costs nothing either way.
+      cv::bitwise_and(mask, ~uncertain, m.sure_full);
+      DownsampleMask(m.sure_full, m.setup.width, m.setup.height, m.sure_small);
+      for (int r = 0; r < m.foreground.rows; ++r) {
+        uint8_t* fg = m.foreground.ptr<uint8_t>(r);
+        const uint8_t* sure = m.sure_small.ptr<uint8_t>(r);
+        for (int x = 0; x < m.foreground.cols; ++x)
+          if (fg[x] != 0 && sure[x] == 0) fg[x] = kUncertainForeground;
+      }
+    }
+  }
   if (m.foreground.data != buffer) throw Error("SilhouetteScorer: the foreground buffer moved");  // (cannot happen)
   const cv::Rect r = cv::boundingRect(m.foreground);
   m.box = ColourBox{r.x, r.y, r.x + r.width, r.y + r.height};

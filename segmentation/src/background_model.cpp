@@ -60,9 +60,10 @@ void CheckOptions(const ModelOptions& options) {
   if (texture.radius < 1 || texture.radius > 15)
     throw Error("texture test radius " + std::to_string(texture.radius) + ": expected 1..15");
   if (!(texture.max_beta_sigma > 0) || !(texture.min_texture_kept > 0 && texture.min_texture_kept < 1) ||
-      texture.min_pixels < 2 || !(texture.max_tested_gain > 0 && texture.max_tested_gain <= 1))
+      texture.min_pixels < 2 || !(texture.max_tested_gain > 0 && texture.max_tested_gain <= 1) ||
+      !(texture.uncertain_gain > 0 && texture.uncertain_gain <= 1))
     throw Error("texture test: max_beta_sigma must be > 0, min_texture_kept in (0, 1), min_pixels >= 2, "
-                "max_tested_gain in (0, 1]");
+                "max_tested_gain and uncertain_gain in (0, 1]");
 }
 
 void ApplyDarkRule(const ModelOptions& options, Thresholds& t) {
@@ -339,12 +340,17 @@ void BackgroundModel::PrecomputePixel(int i) {
   inv_a_.ptr<float>()[i] = 1.0f / brightness_rms_.ptr<float>()[i];
 }
 
-void BackgroundModel::Classify(const cv::Mat& frame_bgr, cv::Mat& mask, cv::Mat* classes, bool parallel) const {
+void BackgroundModel::Classify(const cv::Mat& frame_bgr, cv::Mat& mask, cv::Mat* classes, bool parallel,
+                               cv::Mat* uncertain) const {
   if (Empty()) throw Error("background model is empty (not trained)");
   CheckFrame(frame_bgr, Size(), 0, "frame");
   const cv::Mat frame = frame_bgr.isContinuous() ? frame_bgr : frame_bgr.clone();
   mask.create(Size(), CV_8U);
   if (classes) classes->create(Size(), CV_8U);
+  if (uncertain) {
+    uncertain->create(Size(), CV_8U);
+    uncertain->setTo(0);
+  }
   const detail::KernelPlanes planes{m_[0].ptr<float>(), m_[1].ptr<float>(), m_[2].ptr<float>(),
                                     w_[0].ptr<float>(), w_[1].ptr<float>(), w_[2].ptr<float>(),
                                     dn_.ptr<float>(),   inv_a_.ptr<float>()};
@@ -358,7 +364,8 @@ void BackgroundModel::Classify(const cv::Mat& frame_bgr, cv::Mat& mask, cv::Mat*
                                              Height()};
   const detail::TextureParams texture{t.texture.radius, static_cast<float>(t.texture.max_beta_sigma),
                                       static_cast<float>(t.texture.min_texture_kept), t.texture.min_pixels,
-                                      static_cast<float>(t.texture.max_tested_gain)};
+                                      static_cast<float>(t.texture.max_tested_gain),
+                                      static_cast<float>(t.texture.uncertain_gain)};
   const std::uint8_t* pixels = frame.ptr<std::uint8_t>();
   std::uint8_t* mask_out = mask.ptr<std::uint8_t>();
   std::uint8_t* classes_out = classes ? classes->ptr<std::uint8_t>() : nullptr;
@@ -377,7 +384,8 @@ void BackgroundModel::Classify(const cv::Mat& frame_bgr, cv::Mat& mask, cv::Mat*
   };
   auto finish = [&] {
     if (last_row.load() >= first_row.load())
-      detail::FinishShadowCandidates(mask_out, Width(), first_row.load(), last_row.load() + 1);
+      detail::FinishShadowCandidates(mask_out, uncertain ? uncertain->ptr<std::uint8_t>() : nullptr, Width(),
+                                     first_row.load(), last_row.load() + 1);
   };
   if (!parallel) {
     classify(0, Height());
@@ -521,6 +529,7 @@ void ColouriseClasses(const cv::Mat& classes, cv::Mat& colour_bgr) {
     table.at<cv::Vec3b>(0, int(PixelClass::Foreground)) = {255, 255, 255};
     table.at<cv::Vec3b>(0, int(PixelClass::Shadow)) = {200, 60, 0};
     table.at<cv::Vec3b>(0, int(PixelClass::Highlight)) = {0, 230, 255};
+    table.at<cv::Vec3b>(0, int(PixelClass::Uncertain)) = {0, 128, 255};
     return table;
   }();
   cv::Mat classes3;

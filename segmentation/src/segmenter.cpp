@@ -74,13 +74,14 @@ const SegmentResult& Segmenter::Segment(const cv::Mat& input_bgr) {
   if (result_.gain_compensated) input_bgr.convertTo(compensated_, CV_8UC3, 1 / result_.gain);
   const cv::Mat& frame_bgr = result_.gain_compensated ? compensated_ : input_bgr;
   if (options_.classes || options_.update_rate > 0) {
-    model_.Classify(frame_bgr, result_.raw_foreground, &result_.classes, options_.parallel);
+    model_.Classify(frame_bgr, result_.raw_foreground, &result_.classes, options_.parallel, &raw_uncertain_);
     if (options_.update_rate > 0) model_.Update(frame_bgr, result_.classes, options_.update_rate);
   } else {
-    model_.Classify(frame_bgr, result_.raw_foreground, nullptr, options_.parallel);
+    model_.Classify(frame_bgr, result_.raw_foreground, nullptr, options_.parallel, &raw_uncertain_);
     result_.classes.release();
   }
   result_.person = finder_.Find(result_.raw_foreground, result_.foreground);
+  cv::bitwise_and(raw_uncertain_, result_.foreground, result_.uncertain);
   result_.foreground_fraction =
       static_cast<double>(cv::countNonZero(result_.foreground)) / static_cast<double>(result_.foreground.total());
   return result_;

@@ -9,7 +9,9 @@
 namespace hdtrack::seg::detail {
 namespace {
 
-inline bool IsCandidate(std::uint8_t value) { return value == kShadowCandidate || value == kTextureForeground; }
+inline bool IsCandidate(std::uint8_t value) {
+  return value == kShadowCandidate || value == kTextureForeground || value == kTextureUncertain;
+}
 
 // Per-column sums over the window's rows of the candidates only, for one run of candidates.
 // Values are taken relative to a reference level (the background at the run's start) so
@@ -135,8 +137,9 @@ bool TestShadowCandidates(const std::uint8_t* bgr, const TexturePlanes& planes, 
         if (verdict == Verdict::Undecided)
           verdict = TextureVerdict(SumWindow(bgr, mask, planes, c, y, 2 * r), params);
         if (verdict != Verdict::Foreground) continue;
-        row[c] = kTextureForeground;
-        if (classes) classes[static_cast<std::ptrdiff_t>(y) * width + c] = 1;  // PixelClass::Foreground
+        const bool uncertain = brightness >= params.uncertain_gain * background[c];
+        row[c] = uncertain ? kTextureUncertain : kTextureForeground;
+        if (classes) classes[static_cast<std::ptrdiff_t>(y) * width + c] = uncertain ? 4 : 1;  // PixelClass
       }
       x = run_end;
     }
@@ -144,10 +147,15 @@ bool TestShadowCandidates(const std::uint8_t* bgr, const TexturePlanes& planes, 
   return any;
 }
 
-void FinishShadowCandidates(std::uint8_t* mask, int width, int row_begin, int row_end) {
-  std::uint8_t* begin = mask + static_cast<std::ptrdiff_t>(row_begin) * width;
-  std::uint8_t* end = mask + static_cast<std::ptrdiff_t>(row_end) * width;
-  for (std::uint8_t* p = begin; p != end; ++p) *p = (*p == 255 || *p == kTextureForeground) ? 255 : 0;
+void FinishShadowCandidates(std::uint8_t* mask, std::uint8_t* uncertain, int width, int row_begin, int row_end) {
+  const std::ptrdiff_t begin = static_cast<std::ptrdiff_t>(row_begin) * width;
+  const std::ptrdiff_t end = static_cast<std::ptrdiff_t>(row_end) * width;
+  if (uncertain)
+    for (std::ptrdiff_t i = begin; i != end; ++i) uncertain[i] = mask[i] == kTextureUncertain ? 255 : 0;
+  for (std::ptrdiff_t i = begin; i != end; ++i) {
+    const std::uint8_t v = mask[i];
+    mask[i] = (v == 255 || v == kTextureForeground || v == kTextureUncertain) ? 255 : 0;
+  }
 }
 
 }  // namespace hdtrack::seg::detail

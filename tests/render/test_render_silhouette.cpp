@@ -426,7 +426,7 @@ TEST(ColourScatter, SumsEachPartsChromaticityScatterAboutItsOwnMean) {
   EXPECT_EQ(ColourScatter(rows, foreground, chroma, 4, ColourBox{}), 0.0);
 }
 
-TEST(CountZeroMismatch, CountsBytesWhereExactlyOneIsZero) {
+TEST(CountMismatch, CountsBytesWhereExactlyOneIsZeroForABinaryForeground) {
   std::vector<uint8_t> a(53), b(53);  // 3 SIMD blocks and a tail
   long expected = 0;
   for (int i = 0; i < 53; ++i) {
@@ -435,8 +435,53 @@ TEST(CountZeroMismatch, CountsBytesWhereExactlyOneIsZero) {
     expected += (a[i] == 0) != (b[i] == 0);
   }
   EXPECT_GT(expected, 10);
-  EXPECT_EQ(CountZeroMismatch(a.data(), b.data(), 53), expected);
-  EXPECT_EQ(CountZeroMismatch(a.data(), a.data(), 53), 0);
+  EXPECT_EQ(CountMismatch(a.data(), b.data(), 53), expected);
+  std::vector<uint8_t> binary(53);
+  for (int i = 0; i < 53; ++i) binary[i] = a[i] == 0 ? 0 : 255;
+  EXPECT_EQ(CountMismatch(a.data(), binary.data(), 53), 0);
+}
+
+TEST(CountMismatch, UncertainForegroundCostsNothingCoveredOrNot) {
+  std::vector<uint8_t> figure(45), foreground(45);  // 2 SIMD blocks and a tail
+  long expected = 0;
+  for (int i = 0; i < 45; ++i) {
+    figure[i] = static_cast<uint8_t>(i % 2 == 0 ? 0 : 1 + i % 5);
+    foreground[i] = static_cast<uint8_t>(i % 3 == 0 ? 0 : i % 3 == 1 ? 255 : kUncertainForeground);
+    if (foreground[i] != kUncertainForeground) expected += (figure[i] == 0) != (foreground[i] == 0);
+  }
+  EXPECT_GT(expected, 8);
+  EXPECT_EQ(CountMismatch(figure.data(), foreground.data(), 45), expected);
+}
+
+TEST_F(ScorerTest, UncertainPixelsOnlyAddNoCost) {
+  // Half of the foreground marked uncertain: a candidate covering it or not costs the same,
+  // and the costs are the binary ones with those pixels left out.
+  cv::Mat uncertain = cv::Mat::zeros(foreground.size(), CV_8UC1);
+  uncertain(cv::Rect(0, foreground.rows / 2, foreground.cols, foreground.rows / 2)).setTo(255);
+  uncertain &= foreground;
+  ASSERT_GT(cv::countNonZero(uncertain), 500);
+  SilhouetteScorer plain(camera, shape, 160, 120, 2), weighed(camera, shape, 160, 120, 2);
+  plain.SetForeground(foreground);
+  weighed.SetForeground(foreground, uncertain);
+  const cv::Mat& scoring = weighed.ScoringForeground();
+  EXPECT_GT(cv::countNonZero(scoring == kUncertainForeground), 20);
+  EXPECT_EQ(cv::countNonZero(scoring), cv::countNonZero(plain.ScoringForeground()));
+  std::vector<Pose> candidates = test::CandidateBatch(21, 5);
+  candidates[0] = truth;
+  std::vector<double> costs(candidates.size());
+  weighed.Score(candidates, costs);
+  SilhouetteRenderer renderer(camera, shape, 160, 120);
+  cv::Mat mask;
+  const cv::Mat sure = scoring == 255, possible = scoring != 0;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    renderer.Render(candidates[i], mask);
+    const long expected = cv::countNonZero(mask & ~possible) + cv::countNonZero(~mask & sure);
+    EXPECT_EQ(costs[i], expected) << "candidate " << i;
+  }
+  // An all-zero uncertain mask changes nothing.
+  weighed.SetForeground(foreground, cv::Mat::zeros(foreground.size(), CV_8UC1));
+  EXPECT_EQ(cv::countNonZero(weighed.ScoringForeground() != plain.ScoringForeground()), 0);
+  EXPECT_THROW(weighed.SetForeground(foreground, cv::Mat::zeros(10, 10, CV_8UC1)), Error);
 }
 
 class ColourTermTest : public ScorerTest {

@@ -94,10 +94,14 @@ TEST_F(SegModel, VectorisedClassesMatchThePerPixelDefinition) {
   test::Scene scene = test::MakeScene(background_, rng_, 2.0, true, true, {160, 220}, 180);
   cv::Mat mask, classes, parallel_mask;
   // Row bands give the same mask, the texture test's windows crossing the bands included.
-  model_.Classify(scene.frame, mask, &classes);
-  model_.Classify(scene.frame, parallel_mask, nullptr, true);
+  cv::Mat uncertain, parallel_uncertain;
+  model_.SetTextureTest(seg::TextureTest{.uncertain_gain = 0.5});
+  model_.Classify(scene.frame, mask, &classes, false, &uncertain);
+  model_.Classify(scene.frame, parallel_mask, nullptr, true, &parallel_uncertain);
   EXPECT_EQ(cv::countNonZero(mask != parallel_mask), 0);
-  EXPECT_EQ(cv::countNonZero(mask != (classes == static_cast<int>(PixelClass::Foreground))), 0);
+  EXPECT_EQ(cv::countNonZero(uncertain != parallel_uncertain), 0);
+  EXPECT_EQ(cv::countNonZero(uncertain != (classes == static_cast<int>(PixelClass::Uncertain))), 0);
+  EXPECT_EQ(cv::countNonZero(mask != ((classes == static_cast<int>(PixelClass::Foreground)) | uncertain)), 0);
   // Evaluate is the colour test alone.
   model_.SetTextureTest(seg::TextureTest{.enabled = false});
   model_.Classify(scene.frame, mask, &classes);
@@ -107,6 +111,42 @@ TEST_F(SegModel, VectorisedClassesMatchThePerPixelDefinition) {
       disagree += model_.Evaluate(scene.frame.at<cv::Vec3b>(y, x), x, y).pixel_class !=
                   static_cast<PixelClass>(classes.at<uchar>(y, x));
   EXPECT_LT(disagree, 10) << "float kernel vs double definition (only threshold ties may differ)";
+}
+
+// A shadow candidate without the floor's grain fails the texture test: foreground when it keeps
+// less than TextureTest::uncertain_gain of the light (dark clothes), of uncertain class when it
+// keeps more (a contact shadow whose grain compression removed); the segmenter reports the
+// latter in SegmentResult::uncertain, inside its foreground.
+TEST(SegTexture, AFlatPatchDimmedLessThanClothesDimIsUncertain) {
+  std::mt19937 rng(5);
+  const cv::Mat floor = test::DarkTexturedFloor(kSize);
+  seg::ModelOptions options;
+  options.texture.uncertain_gain = 0.5;
+  seg::BackgroundModel model = seg::TrainBackground(test::NoisyFrames(floor, 20, 2.0, rng), options);
+  const cv::Scalar mean_floor = cv::mean(floor);
+  cv::Mat frame = floor.clone();
+  const cv::Rect dark(60, 150, 50, 60), dim(200, 150, 50, 60);
+  frame(dark).setTo(mean_floor * 0.35);  // flat: no grain under it
+  frame(dim).setTo(mean_floor * 0.65);
+  cv::Mat mask, classes, uncertain;
+  model.Classify(frame, mask, &classes, false, &uncertain);
+  const cv::Rect dark_inside(dark.x + 8, dark.y + 8, dark.width - 16, dark.height - 16);
+  const cv::Rect dim_inside(dim.x + 8, dim.y + 8, dim.width - 16, dim.height - 16);
+  EXPECT_GT(cv::countNonZero(mask(dark_inside)), 0.95 * dark_inside.area());
+  EXPECT_GT(cv::countNonZero(mask(dim_inside)), 0.95 * dim_inside.area());
+  EXPECT_LT(cv::countNonZero(uncertain(dark_inside)), 0.05 * dark_inside.area());
+  EXPECT_GT(cv::countNonZero(uncertain(dim_inside)), 0.95 * dim_inside.area());
+  // Off (the default): the dim patch is plain foreground.
+  model.SetTextureTest(seg::TextureTest{});
+  model.Classify(frame, mask, &classes, false, &uncertain);
+  EXPECT_EQ(cv::countNonZero(uncertain), 0);
+  EXPECT_GT(cv::countNonZero(mask(dim_inside)), 0.95 * dim_inside.area());
+
+  model.SetTextureTest(options.texture);
+  seg::Segmenter segmenter(model, seg::SegmenterOptions{.recalibrate = false});
+  const seg::SegmentResult& result = segmenter.Segment(frame);
+  EXPECT_GT(cv::countNonZero(result.uncertain(dim_inside)), 0.95 * dim_inside.area());
+  EXPECT_EQ(cv::countNonZero(result.uncertain & ~result.foreground), 0);
 }
 
 // Dark clothes on a dark floor have the floor's chromaticity and are darker: the colour test

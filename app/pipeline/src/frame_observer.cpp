@@ -115,10 +115,10 @@ FrameObservation SilhouetteObserver::Observe(const FrameInput& frame, const Trac
     observation.origin_mm = cue->origin_mm;
     if (std::isfinite(cue->apparent_stature_mm)) observation.stature_mm = cue->apparent_stature_mm;
   }
-  scorer_->SetForeground(segmented.foreground);
+  scorer_->SetForeground(segmented.foreground, segmented.uncertain);
   scorer_->SetColour(frame.image);  // (nothing but the checks with colour_weight 0)
   if (root_scorer_) {
-    root_scorer_->SetForeground(segmented.foreground);
+    root_scorer_->SetForeground(segmented.foreground, segmented.uncertain);
     root_scorer_->SetColour(frame.image);
   }
   observation.cost_scale = std::max(1, cv::countNonZero(scorer_->ScoringForeground()));

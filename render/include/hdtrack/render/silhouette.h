@@ -66,6 +66,9 @@ void DownsampleMask(const cv::Mat& mask, int width, int height, cv::Mat& small);
 // the number of pixels where they differ.
 long MaskSad(const cv::Mat& a, const cv::Mat& b);
 
+// A scoring pixel the segmentation is unsure of (SilhouetteScorer::SetForeground).
+inline constexpr uint8_t kUncertainForeground = 128;
+
 class SilhouetteScorer : public PoseScorer {
  public:
   struct Options {
@@ -95,8 +98,12 @@ class SilhouetteScorer : public PoseScorer {
   SilhouetteScorer& operator=(const SilhouetteScorer&) = delete;
 
   // The frame's foreground: CV_8U 0/255 at the camera's full resolution, downsampled
-  // with DownsampleMask. Throws hdtrack::Error when the size or type is wrong.
-  void SetForeground(const cv::Mat& mask);
+  // with DownsampleMask. `uncertain` (empty, or 0/255 of the same size): the foreground pixels
+  // whose class the segmentation is unsure of (seg::SegmentResult::uncertain); a scoring pixel
+  // less than half of whose footprint is sure foreground is then uncertain
+  // (kUncertainForeground) and costs nothing, covered or not. Throws hdtrack::Error when a
+  // size or type is wrong.
+  void SetForeground(const cv::Mat& mask, const cv::Mat& uncertain = cv::Mat());
   // The frame's colours for the colour-layout term: CV_8UC3 BGR at the camera's full
   // resolution, area-averaged to the scoring size, as chromaticity
   // (255 R / (R + G + B + 24), 255 G / (R + G + B + 24)): brightness (shading,
@@ -106,12 +113,12 @@ class SilhouetteScorer : public PoseScorer {
   void SetColour(const cv::Mat& frame);
   double ColourWeight() const;
   // costs[i] = number of scoring-resolution pixels where candidate i's silhouette and
-  // the foreground differ (plus the colour-layout term), whatever the workers and tiles. Candidates are spread over
+  // the foreground differ, uncertain pixels left out (plus the colour-layout term), whatever the workers and tiles. Candidates are spread over
   // the workers; no allocation per call. costs.size() must equal candidates.size().
   // Throws hdtrack::Error when a worker process ended or hung (the scorer is then unusable).
   void Score(std::span<const Pose> candidates, std::span<double> costs) override;
 
-  const cv::Mat& ScoringForeground() const;  // CV_8U 0/255, width x height
+  const cv::Mat& ScoringForeground() const;  // CV_8U 0/255 (kUncertainForeground where uncertain), width x height
   int Width() const;
   int Height() const;
   int Threads() const;        // workers (threads or processes)

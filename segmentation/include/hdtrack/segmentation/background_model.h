@@ -51,7 +51,10 @@
 
 namespace hdtrack::seg {
 
-enum class PixelClass : std::uint8_t { Background = 0, Foreground = 1, Shadow = 2, Highlight = 3 };
+// Uncertain: a shadow candidate the texture test called foreground although it keeps as much of
+// the background's light as a shadow can (TextureTest::uncertain_gain); it counts as foreground
+// in masks, and the tracker weighs it as neither (SegmentResult::uncertain).
+enum class PixelClass : std::uint8_t { Background = 0, Foreground = 1, Shadow = 2, Highlight = 3, Uncertain = 4 };
 
 // The texture test on shadow candidates (above).
 struct TextureTest {
@@ -67,6 +70,14 @@ struct TextureTest {
   // test (it called them foreground). 0.7 lost 0.03 of F on synth's photo walks (grey clothes over
   // grey), 0.8 0.01. 1: every candidate tested.
   double max_tested_gain = 0.8;
+  // A candidate that fails the test but keeps at least this share of the background's brightness
+  // is foreground of uncertain class (PixelClass::Uncertain), which the tracker weighs as neither
+  // foreground nor background: on compressed video the contact shadow under a shoe on a dark floor
+  // keeps 0.54-0.79 of the floor's light (the sidewalk clip) and loses its fine grain, so the test
+  // calls it foreground, while the black trousers keep 0.16-0.49. Off by default (1): on that clip
+  // 0.5 and 0.65 moved the 2D error within its seed-to-seed spread and cost trouser edges (docs/
+  // BENCHMARKS.md, "Uncertain pixels"). At or above max_tested_gain: none.
+  double uncertain_gain = 1.0;
 };
 
 struct ModelOptions {
@@ -143,8 +154,10 @@ class BackgroundModel {
   // `mask` becomes CV_8U 0/255 (255 = foreground; shadow and highlight count as background); `classes`, when given,
   // CV_8U PixelClass codes. Outputs are reused when already of the right size and type.
   // parallel: split the frame into row bands over OpenCV's thread pool (cv::parallel_for_);
-  // otherwise this thread only.
-  void Classify(const cv::Mat& frame_bgr, cv::Mat& mask, cv::Mat* classes = nullptr, bool parallel = false) const;
+  // otherwise this thread only. `uncertain`, when given, becomes CV_8U 0/255: the mask's
+  // foreground pixels of class Uncertain.
+  void Classify(const cv::Mat& frame_bgr, cv::Mat& mask, cv::Mat* classes = nullptr, bool parallel = false,
+                cv::Mat* uncertain = nullptr) const;
 
   // The distortions and colour-test class of one pixel of a frame (slow; for tests and tools;
   // without the texture test, which needs the pixel's neighbours).
@@ -209,7 +222,7 @@ cv::Vec3d EstimateNoiseSigma(const cv::Mat& background_bgr, const cv::Mat& frame
 const char* ClassifierInstructionSet();
 
 // Colour image of PixelClass codes: background black, foreground white, shadow blue,
-// highlight yellow.
+// highlight yellow, uncertain orange.
 void ColouriseClasses(const cv::Mat& classes, cv::Mat& colour_bgr);
 
 }  // namespace hdtrack::seg

@@ -45,6 +45,9 @@ struct SegmenterOptions {
 struct SegmentResult {
   cv::Mat foreground;             // CV_8U 0/255, cleaned (shadow and highlight are background)
   cv::Mat raw_foreground;         // CV_8U 0/255, straight from the classifier
+  // CV_8U 0/255: the pixels of `foreground` whose class is uncertain (PixelClass::Uncertain),
+  // which the tracker weighs as neither foreground nor background.
+  cv::Mat uncertain;
   cv::Mat classes;                // CV_8U PixelClass codes (empty unless options.classes)
   std::optional<Blob> person;     // empty: no person in this frame
   double foreground_fraction = 0; // share of the frame's pixels in `foreground`
@@ -79,6 +82,7 @@ class Segmenter {
   SegmentResult result_;
   std::vector<float> gain_samples_;  // reused by MeasureGain
   cv::Mat compensated_;
+  cv::Mat raw_uncertain_;
 };
 
 // Where the background comes from (`--background image|video|auto` or `--bg-frames N|A:B`).
