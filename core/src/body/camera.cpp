@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <Eigen/LU>
 #include <Eigen/QR>
 #include <limits>
@@ -249,11 +250,34 @@ void CheckCameraMatrix(const cv::Mat& k, const std::string& path) {
     throw Error(path + ": key 'camera_matrix' must have positive focal lengths fx, fy");
 }
 
+// What OpenCV 4.6's YAML reader cannot be trusted with, found before it parses: a document
+// marker with text after it on its line ("---key: 1") sends it into a loop that does not end
+// (fuzz_camera; docs/BENCHMARKS.md "libFuzzer over the readers"). Camera files are a few
+// hundred bytes; a megabyte is not one.
+void CheckCameraText(const std::string& path, std::uintmax_t size) {
+  constexpr std::uintmax_t kMaxBytes = 1 << 20;
+  if (size > kMaxBytes)
+    throw Error(path + ": " + std::to_string(size) + " bytes is not a camera file (expected camera.yml keys, " +
+                "a few hundred bytes)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open camera file");
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (line.rfind("---", 0) != 0 && line.rfind("...", 0) != 0) continue;
+    if (line.find_first_not_of(" \t\r", 3) != std::string::npos)
+      throw Error(path + ": not a readable OpenCV YAML camera file: line " + std::to_string(number) + ": '" +
+                  line.substr(0, 3) + "' must stand on a line of its own (expected '%YAML:1.0', then '---', " +
+                  "then one key per line)");
+  }
+}
+
 cv::FileStorage OpenCameraFile(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw Error(path + ": camera file not found");
   if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": not a regular file (expected camera.yml)");
-  if (std::filesystem::file_size(path, ec) == 0) throw Error(path + ": empty file (expected camera.yml keys)");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (size == 0) throw Error(path + ": empty file (expected camera.yml keys)");
+  CheckCameraText(path, size);
   cv::FileStorage fs;
   try {
     fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
