@@ -57,7 +57,7 @@ struct SynthArgs {
   bool shadow = false;
   std::string clothes = "everyday", floor, body = "cones";
   // The scenes real videos have (synth_scene.h): empty / 1 / NaN: none.
-  std::string occluder, light_step, second_person, pause;
+  std::string occluder, light_step, second_person, pause, away;
   double light_drift = 1, second_depth_mm = 1500, second_start = NAN;
   unsigned seed = 1;
   int frames = 0, skip_frames = 0, antialias = 2;
@@ -376,6 +376,19 @@ int RunSynth(const SynthArgs& args) {
     LogInfo("pause: the person stands still from frame " + std::to_string(static_cast<long>(at)) + " for " +
             std::to_string(static_cast<long>(frames)) + " frames, then walks on");
   }
+  // Out of view: frames [away_from, away_to) show the empty scene; the walk goes on unseen.
+  long away_from = -1, away_to = -1;
+  if (!args.away.empty()) {
+    const auto [at, frames] = ParsePair("--away", args.away);
+    if (at != std::floor(at) || frames != std::floor(frames) || at < 0 || frames < 1 ||
+        at + frames > static_cast<double>(clip.poses.size()))
+      throw Error("--away '" + args.away + "': expected whole frames FRAME,N with N >= 1 inside the walk's " +
+                  std::to_string(clip.poses.size()) + " frames");
+    away_from = static_cast<long>(at);
+    away_to = away_from + static_cast<long>(frames);
+    LogInfo("away: the person is out of view in frames " + std::to_string(away_from) + "-" +
+            std::to_string(away_to - 1) + " and walks back in where the walk has gone on to");
+  }
   Lighting lighting;
   lighting.drift = args.light_drift;
   if (!args.light_step.empty()) {
@@ -521,7 +534,13 @@ int RunSynth(const SynthArgs& args) {
       background_video->Write(empty_scene);
     }
     const double darkness = args.shadow ? args.shadow_darkness : 0;
+    const bool away = index >= away_from && index < away_to;
     renderer.Render(pose, layers);
+    if (away) {  // nothing of the person, not even the shadow
+      layers.colour.setTo(0);
+      layers.coverage.setTo(0);
+      if (!layers.shadow.empty()) layers.shadow.setTo(0);
+    }
     const bool second = second_renderer && second_poses[k].has_value();
     if (second) {
       second_renderer->Render(*second_poses[k], second_layers);
@@ -549,10 +568,12 @@ int RunSynth(const SynthArgs& args) {
     TrackRow row;
     row.frame = index;
     row.time_s = index / args.fps;
-    row.status = TrackStatus::Ok;
-    row.pose = pose;
+    row.status = away ? TrackStatus::NoPerson : TrackStatus::Ok;
+    if (!away) row.pose = pose;
     truth.Write(row);
-    if (landmarks) {
+    if (landmarks && away) {
+      landmarks->Write(LandmarkRow{.frame = index});  // nothing seen
+    } else if (landmarks) {
       LandmarkRow lm;
       lm.frame = index;
       if (parallel_landmarks)
@@ -666,6 +687,10 @@ Command RegisterSynth(CLI::App& app) {
                   "With --second-person: the frame its walk starts (default: the two walks' middles meet)");
   cli->add_option("--pause", args->pause,
                   "FRAME,N: the person stands still in frame FRAME's pose for N more frames, then walks on")
+      ->type_name("FRAME,N");
+  cli->add_option("--away", args->away,
+                  "FRAME,N: the person is out of view for N frames from FRAME (the empty scene; the truth says "
+                  "no_person) and comes back where the walk has gone on to")
       ->type_name("FRAME,N");
   cli->add_option("--shadow-darkness", args->shadow_darkness, "Share of light the shadow removes")
       ->capture_default_str()

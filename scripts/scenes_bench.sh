@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The scene figures of docs/BENCHMARKS.md (issue 16 item 5): renders one held-out walk in
 # each scene `hdtrack synth` can make (an occluder, a lighting step and drift, a second person
-# walking through, standing still), tracks it, evaluates it frame by frame and prints per
+# walking through, standing still, out of view and back), tracks it, evaluates it frame by frame and prints per
 # scene the statuses, the pelvis-aligned error and the frames to recover.
 #
 # Usage: bash scripts/scenes_bench.sh MODEL.hdm OUTDIR [HDTRACK] [SCENE...]
@@ -11,7 +11,7 @@
 #
 # "Fully visible again": the frame after each run of frames where the first person is partly
 # hidden (synth logs them), after a lighting step its frame, after a pause the first frame
-# walking again. Frames to recover, from that frame to the first of 5 frames in a row whose
+# walking again, after --away the first frame back in view. Frames to recover, from that frame to the first of 5 frames in a row whose
 # estimates are `ok` and (a) under 80 mm pelvis-aligned MPJPE (issue 16's goal), (b) back to
 # the plain scene's error on the same frame of the walk (at most 10 % or 10 mm above it; the
 # plain run's own error swings from 30 to 240 mm over each stride, so (a) also waits for the
@@ -31,8 +31,9 @@ declare -A scene=(
   [second-behind]="--second-person $second --second-depth 1500"
   [second-front]="--second-person $second --second-depth -1200"
   [pause]="--pause 90,90"
+  [away]="--away 90,45"
 )
-names=("$@"); [ ${#names[@]} -gt 0 ] || names=(plain pillar table light-step light-drift second-behind second-front pause)
+names=("$@"); [ ${#names[@]} -gt 0 ] || names=(plain pillar table light-step light-drift second-behind second-front pause away)
 for name in "${names[@]}"; do
   d="$out/$name"; mkdir -p "$d"
   # shellcheck disable=SC2086
@@ -69,6 +70,8 @@ if m: events.append(int(m.group(1)))
 m = re.search(r"--pause (\d+),(\d+)", extra)
 at, held = (int(m.group(1)), int(m.group(2))) if m else (0, 0)
 if m: events.append(at + held + 1)
+m = re.search(r"--away (\d+),(\d+)", extra)
+if m: events.append(int(m.group(1)) + int(m.group(2)))  # the first frame back in view
 def plain_error(k):  # the plain walk's frame showing the same pose
     j = k if k <= at else (at if k <= at + held else k - held)
     return plain[j] if j < len(plain) else float("nan")

@@ -171,6 +171,34 @@ TEST(SynthScenes, PauseHoldsThePoseThenWalksOn) {
     EXPECT_EQ(cv::countNonZero(Read(dir, "pause", "masks", k) != Read(dir, "walk", "masks", 4)), 0);
 }
 
+// Out of view: the frames show the empty scene, the masks are empty and the truth says
+// no_person; the frames after are the plain walk's (it went on unseen).
+TEST(SynthScenes, AwayShowsTheEmptySceneThenTheWalkWhereItHasGoneOn) {
+  test::TempDir dir;
+  const std::string bvh = WriteWalkingBvh(dir, kFrames);
+  Synth(bvh, dir, "walk", "");
+  Synth(bvh, dir, "away", "--away 3,4");
+  const std::vector<TrackRow> walk = ReadTrackCsv(dir.path() / "walk" / "truth.csv");
+  const std::vector<TrackRow> away = ReadTrackCsv(dir.path() / "away" / "truth.csv");
+  ASSERT_EQ(away.size(), walk.size());
+  const cv::Mat empty = cv::imread((dir.path() / "away" / "background.png").string());
+  for (int k = 0; k < kFrames; ++k) {
+    const bool out = k >= 3 && k < 7;
+    EXPECT_EQ(away[k].status, out ? TrackStatus::NoPerson : TrackStatus::Ok) << "frame " << k;
+    EXPECT_EQ(away[k].pose.has_value(), !out) << "frame " << k;
+    if (!out) EXPECT_EQ(*away[k].pose, *walk[k].pose) << "frame " << k;
+    const cv::Mat frame = Read(dir, "away", "frames", k), mask = Read(dir, "away", "masks", k);
+    if (out) {
+      EXPECT_EQ(cv::countNonZero(mask), 0) << "frame " << k;
+      EXPECT_EQ(cv::norm(frame, empty, cv::NORM_INF), 0) << "frame " << k;
+    } else {
+      EXPECT_GT(cv::countNonZero(mask), 500) << "frame " << k;
+      EXPECT_EQ(cv::countNonZero(mask != Read(dir, "walk", "masks", k)), 0) << "frame " << k;
+    }
+  }
+  EXPECT_NE(Log(dir, "away").find("out of view in frames 3-6"), std::string::npos) << Log(dir, "away");
+}
+
 TEST(SynthScenes, BadSceneArgumentsAreErrors) {
   test::TempDir dir;
   const std::string bvh = WriteWalkingBvh(dir, 5);
@@ -191,6 +219,8 @@ TEST(SynthScenes, BadSceneArgumentsAreErrors) {
   fails("--light-step 3,-1", "--light-step");
   fails("--pause 9,3", "--pause");
   fails("--pause 2,0", "--pause");
+  fails("--away 3,3", "--away");
+  fails("--away 1,0", "--away");
   fails("--second-person " + bvh + " --second-start 100", "--second-start");
 }
 
