@@ -21,6 +21,7 @@
 #include "hdtrack/core/io/track_csv.h"
 #include "hdtrack/core/tracking/tracker_option_table.h"
 #include "hdtrack/core/io/video.h"
+#include "hdtrack/pipeline/shape_file.h"
 #include "hdtrack/pipeline/track_session.h"
 #include "interrupt.h"
 #include "progress.h"
@@ -50,6 +51,7 @@ constexpr int kMaxParticles = 100000;
 struct TrackArgs {
   std::string video, camera, model, out, overlay, bvh, landmarks, parallel;
   std::string camera_out;  // the camera tracked with (the estimate, with --camera auto)
+  std::string shape, shape_out;  // --shape FILE (reused), --shape-out FILE (default beside --out)
   BackgroundArgs background;
   GaitLabArgs gait_lab;  // --trc, --angles, --angles-plot
   WalkCameraArgs walk_camera;
@@ -94,6 +96,7 @@ pipeline::SessionOptions SessionOptionsFrom(const TrackArgs& args, double fps, c
   if (!args.landmarks.empty()) options.tracker.polish_iterations = kLandmarkPolishIterations;
   if (args.polish) options.tracker.polish_iterations = *args.polish;
   ApplyTuning(args.tune, options.tracker);
+  if (!args.shape.empty()) options.shape = pipeline::ReadShapeJson(args.shape);
   options.Check();
   return options;
 }
@@ -217,6 +220,14 @@ int TrackSilhouettes(const TrackArgs& args) {
   if (!stature_logged && session.Stature()) LogStature(args, *session.Stature(), session.FramesReadAhead());
   pipeline::WriteTrackInfo(args.out, *session.Stature(), session.Counts().rows,
                            session.Counts().facing_against_motion);
+  if (const auto shape = session.Shape()) {
+    const std::string path = args.shape_out.empty() ? pipeline::ShapePathBeside(args.out) : args.shape_out;
+    pipeline::WriteShapeJson(path, *shape);
+    const char* source = shape->source == pipeline::ShapeSource::Estimated ? "estimated"
+                         : shape->source == pipeline::ShapeSource::Given   ? "given"
+                                                                           : "the model's (not estimated)";
+    LogInfo(std::string("shape ") + source + ": " + pipeline::DescribeShape(*shape) + " -> " + path);
+  }
   Report(args, session, decode_seconds, Seconds(start), interrupted);
   return interrupted ? kInterruptedExit : 0;
 }
@@ -306,6 +317,18 @@ Command RegisterTrack(CLI::App& app) {
   TrackerOptions& tracker = args->session.tracker;
   cli->add_option("--stature-mm", tracker.stature_mm, "The person's stature (default: estimated from the first frames)")
       ->check(CLI::Range(kMinTrackedStatureMm, kMaxTrackedStatureMm));
+  cli->add_option("--shape", args->shape,
+                  "Reuse a person's shape (a shape.json written by an earlier track): proportions and widths "
+                  "applied from the first frame, not estimated")
+      ->check(CLI::ExistingFile);
+  cli->add_option("--shape-frames", tracker.shape_frames,
+                  "Frames per window of the shape estimate (the person's proportions and widths from the "
+                  "silhouettes, estimated over the first window and refined over each later one; 0 = off: the "
+                  "model's proportions and default widths)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  cli->add_option("--shape-out", args->shape_out,
+                  "Where the shape is written (default: beside --out, track.shape.json)");
   cli->add_option("--particles", tracker.particles, "Samples per frame in the root eigenspace (paper: about 250)")
       ->capture_default_str()
       ->check(CLI::Range(2, kMaxParticles));

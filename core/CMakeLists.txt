@@ -11,6 +11,7 @@ add_library(hdtrack_core
   src/body/camera.cpp
   src/body/projection.cpp
   src/body/body_build.cpp
+  src/body/person_shape.cpp
   src/body/stature.cpp
   src/io/video.cpp
   src/io/model_file.cpp
@@ -30,6 +31,7 @@ add_library(hdtrack_core
   src/tracking/metrics.cpp
   src/tracking/landmark_scorer.cpp
   src/tracking/tracker.cpp
+  src/tracking/shape_estimate.cpp
   src/tracking/tracker_options.cpp
   src/util/log.cpp
   src/util/atomic_file.cpp

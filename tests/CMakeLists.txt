@@ -58,6 +58,7 @@ hdtrack_add_test_suite(test_render
   render/test_render_shaded.cpp
   render/test_render_workers.cpp
   render/test_varied_body.cpp
+  render/test_shape_estimate.cpp
 )
 target_link_libraries(test_render PRIVATE hdtrack_render)
 # render/test_render_workers.cpp drives the scorer's private worker processes directly.

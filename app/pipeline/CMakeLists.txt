@@ -5,6 +5,7 @@ add_library(hdtrack_pipeline
   src/track_session.cpp
   src/frame_observer.cpp
   src/track_outputs.cpp
+  src/shape_file.cpp
 )
 hdtrack_public_library(hdtrack_pipeline pipeline)
 target_link_libraries(hdtrack_pipeline PUBLIC hdtrack_core hdtrack_segmentation hdtrack_render

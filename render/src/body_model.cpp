@@ -38,8 +38,12 @@ void BuildBody(const Pose& pose, const BodyShape& shape, BodyGeometry& body) {
     Cone& c = body.cones[static_cast<int>(piece)];
     c.p0 = p0;
     c.p1 = p1;
-    c.r0 = ratio0 * s;
-    c.r1 = ratio1 * s;
+    const Part part = BodyPiecePart(piece);
+    const double width = part == Part::LeftLeg || part == Part::RightLeg  ? shape.widths.legs
+                         : part == Part::LeftArm || part == Part::RightArm ? shape.widths.arms
+                                                                           : shape.widths.torso;
+    c.r0 = ratio0 * s * width;
+    c.r1 = ratio1 * s * width;
   };
   cone(BodyPiece::LThigh, at(Joint::LHip), k.thigh_top, at(Joint::LKnee), k.knee);
   cone(BodyPiece::LShank, at(Joint::LKnee), k.knee, at(Joint::LAnkle), k.ankle);

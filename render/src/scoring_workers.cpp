@@ -121,11 +121,14 @@ void ScoringWorker::ScoreBlocks(const ScoringSetup& setup, const ScoringBatch& b
   const bool star = setup.projector.Distorted();
   const bool colour = setup.colour_weight > 0 && batch.chroma != nullptr;
   Pose pose;
+  BodyShape shape = setup.shape;
+  shape.widths = batch.widths;
   for (int begin = batch.next->fetch_add(block); begin < batch.count; begin = batch.next->fetch_add(block)) {
     const int count = std::min(block, batch.count - begin);
     for (int k = 0; k < count; ++k) {
       pose = Eigen::Map<const Pose>(batch.poses + static_cast<size_t>(begin + k) * kPoseDoubles);
-      BuildBody(pose, setup.shape, s.bodies[k]);
+      if (batch.candidate_widths) shape.widths = batch.candidate_widths[begin + k];
+      BuildBody(pose, shape, s.bodies[k]);
       s.outlines[k].Clear();
       setup.projector.Project(s.bodies[k], s.outlines[k]);
       s.outline_ptrs[k] = &s.outlines[k];
@@ -296,6 +299,8 @@ struct ProcessWorkers::Shared {
   int count = 0;             // candidates in this round trip
   int block = 1;             // candidates per hand-out
   ColourBox box;             // the frame's foreground box (colour term)
+  WidthScales widths;        // the person's widths
+  int candidate_widths = 0;  // 1: one width per candidate in the widths array instead
   std::atomic<int> stop{0};
   std::atomic<int> failed{0};
   char error[512] = {};
@@ -317,7 +322,8 @@ ProcessWorkers::ProcessWorkers(int count, const ScoringSetup& setup) : setup_(se
   const size_t chroma = RoundUp(2 * static_cast<size_t>(setup.width) * setup.height);
   const size_t poses = RoundUp(sizeof(double) * kPoseDoubles * capacity_);
   const size_t costs = RoundUp(sizeof(double) * capacity_);
-  mapping_bytes_ = control + foreground + chroma + poses + costs;
+  const size_t widths = RoundUp(sizeof(WidthScales) * capacity_);
+  mapping_bytes_ = control + foreground + chroma + poses + costs + widths;
   void* memory = mmap(nullptr, mapping_bytes_, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
   if (memory == MAP_FAILED) throw Error(std::string("SilhouetteScorer: cannot map shared memory: ") + std::strerror(errno));
   auto* base = static_cast<uint8_t*>(memory);
@@ -326,6 +332,7 @@ ProcessWorkers::ProcessWorkers(int count, const ScoringSetup& setup) : setup_(se
   chroma_ = foreground_ + foreground;
   poses_ = reinterpret_cast<double*>(chroma_ + chroma);
   costs_ = reinterpret_cast<double*>(chroma_ + chroma + poses);
+  widths_ = new (chroma_ + chroma + poses + costs) WidthScales[capacity_];
   shared_->parent = getpid();
   try {
     bool semaphores = sem_init(&shared_->done, /*pshared=*/1, 0) == 0;
@@ -388,7 +395,8 @@ void ProcessWorkers::ChildMain(int index) {
     if (worker) {
       try {
         worker->ScoreBlocks(setup_, ScoringBatch{poses_, shared_->count, costs_, foreground_, chroma_, shared_->box,
-                                                 &shared_->next, shared_->block});
+                                                 &shared_->next, shared_->block, shared_->widths,
+                                                 shared_->candidate_widths ? widths_ : nullptr});
       } catch (const std::exception& e) {
         shared_->Fail(e.what());
       } catch (...) {
@@ -447,13 +455,17 @@ double ProcessWorkers::CpuSeconds() const {
   return total;
 }
 
-void ProcessWorkers::Score(std::span<const Pose> candidates, std::span<double> costs, const ColourBox& box) {
+void ProcessWorkers::Score(std::span<const Pose> candidates, std::span<double> costs, const ColourBox& box,
+                           const WidthScales& widths, std::span<const WidthScales> candidate_widths) {
   if (broken_) throw Error("SilhouetteScorer: a worker process has ended; the scorer cannot score any more");
   for (size_t offset = 0; offset < candidates.size(); offset += capacity_) {
     const int count = static_cast<int>(std::min<size_t>(capacity_, candidates.size() - offset));
     std::memcpy(poses_, candidates[offset].data(), sizeof(double) * kPoseDoubles * count);
     shared_->count = count;
     shared_->box = box;
+    shared_->widths = widths;
+    shared_->candidate_widths = candidate_widths.empty() ? 0 : 1;
+    if (!candidate_widths.empty()) std::copy_n(candidate_widths.begin() + offset, count, widths_);
     shared_->block = BlockSize(count, Count(), setup_.tiles_x * setup_.tiles_y);
     shared_->next.store(0);
     for (size_t i = 0; i < children_.size(); ++i) sem_post(&shared_->start[i]);  // (a release barrier)

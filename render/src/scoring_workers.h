@@ -72,6 +72,8 @@ struct ScoringBatch {
   ColourBox box;                        // the foreground's bounding box
   std::atomic<int>* next = nullptr;     // next candidate index to hand out
   int block = 1;                        // candidates per hand-out (at most one framebuffer's tiles)
+  WidthScales widths;                   // the person's widths (replacing setup.shape's)
+  const WidthScales* candidate_widths = nullptr;  // or one per candidate (count entries)
 };
 
 // Candidates per hand-out so that every worker gets a share of a small batch (the
@@ -127,7 +129,9 @@ class ProcessWorkers {
   uint8_t* Chroma();
   // Throws hdtrack::Error when a child ended (naming how) or made no progress for a
   // minute; the workers cannot be used after that. No allocation unless it throws.
-  void Score(std::span<const Pose> candidates, std::span<double> costs, const ColourBox& box = {});
+  // widths: every candidate's (the person's); candidate_widths: one per candidate instead, or empty.
+  void Score(std::span<const Pose> candidates, std::span<double> costs, const ColourBox& box = {},
+             const WidthScales& widths = {}, std::span<const WidthScales> candidate_widths = {});
   int Count() const { return static_cast<int>(children_.size()); }
   std::span<const pid_t> Pids() const { return children_; }  // -1 once reaped early
   double CpuSeconds() const;  // summed over the live children
@@ -149,6 +153,7 @@ class ProcessWorkers {
   int capacity_ = 0;  // candidates per round trip
   double* poses_ = nullptr;
   double* costs_ = nullptr;
+  WidthScales* widths_ = nullptr;  // per candidate (capacity_)
   uint8_t* foreground_ = nullptr;
   uint8_t* chroma_ = nullptr;
   std::vector<pid_t> children_;

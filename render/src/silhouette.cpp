@@ -140,6 +140,21 @@ struct SilhouetteScorer::Impl {
   std::unique_ptr<ProcessWorkers> processes;
   std::unique_ptr<ThreadWorkers> threads;
   std::atomic<int> next{0};
+  std::vector<cv::Mat> kept;  // observations kept for the shape estimate, by slot
+  cv::Mat current;            // the current foreground while a kept one is scored
+
+  void Run(std::span<const Pose> candidates, std::span<double> costs, const ColourBox& box,
+           std::span<const WidthScales> candidate_widths) {
+    if (processes) {
+      processes->Score(candidates, costs, box, setup.shape.widths, candidate_widths);
+      return;
+    }
+    next.store(0);
+    const int count = static_cast<int>(candidates.size());
+    threads->Run(ScoringBatch{candidates.data()->data(), count, costs.data(), foreground.data, chroma.data, box, &next,
+                              BlockSize(count, threads->Count(), setup.tiles_x * setup.tiles_y), setup.shape.widths,
+                              candidate_widths.empty() ? nullptr : candidate_widths.data()});
+  }
 };
 
 SilhouetteScorer::SilhouetteScorer(const Camera& camera, const BodyShape& shape, int width, int height, int threads)
@@ -199,15 +214,38 @@ void SilhouetteScorer::Score(std::span<const Pose> candidates, std::span<double>
                 std::to_string(costs.size()) + " costs");
   if (candidates.empty()) return;
   Impl& m = *impl_;
-  const ColourBox box = m.have_colour ? m.box : ColourBox{};
-  if (m.processes) {
-    m.processes->Score(candidates, costs, box);
-    return;
+  m.Run(candidates, costs, m.have_colour ? m.box : ColourBox{}, {});
+}
+
+void SilhouetteScorer::SetWidthScales(const WidthScales& widths) { impl_->setup.shape.widths = widths; }
+
+void SilhouetteScorer::KeepObservation(int slot) {
+  Impl& m = *impl_;
+  if (slot < 0) throw Error("SilhouetteScorer::KeepObservation: slot " + std::to_string(slot) + " is negative");
+  if (static_cast<size_t>(slot) >= m.kept.size()) m.kept.resize(slot + 1);
+  m.foreground.copyTo(m.kept[slot]);
+}
+
+void SilhouetteScorer::ScoreKept(int slot, std::span<const Pose> candidates, std::span<const WidthScales> widths,
+                                 std::span<double> costs) {
+  Impl& m = *impl_;
+  if (slot < 0 || static_cast<size_t>(slot) >= m.kept.size() || m.kept[slot].empty())
+    throw Error("SilhouetteScorer::ScoreKept: no observation kept in slot " + std::to_string(slot));
+  if (costs.size() != candidates.size() || widths.size() != candidates.size())
+    throw Error("SilhouetteScorer::ScoreKept: " + std::to_string(candidates.size()) + " candidates, " +
+                std::to_string(widths.size()) + " widths and " + std::to_string(costs.size()) + " costs");
+  if (candidates.empty()) return;
+  const uint8_t* buffer = m.foreground.data;
+  m.foreground.copyTo(m.current);
+  m.kept[slot].copyTo(m.foreground);  // (into the buffer the workers read: same size and type)
+  if (m.foreground.data != buffer) throw Error("SilhouetteScorer: the foreground buffer moved");  // (cannot happen)
+  try {
+    m.Run(candidates, costs, ColourBox{}, widths);
+  } catch (...) {
+    m.current.copyTo(m.foreground);
+    throw;
   }
-  m.next.store(0);
-  const int count = static_cast<int>(candidates.size());
-  m.threads->Run(ScoringBatch{candidates.data()->data(), count, costs.data(), m.foreground.data, m.chroma.data, box, &m.next,
-                              BlockSize(count, m.threads->Count(), m.setup.tiles_x * m.setup.tiles_y)});
+  m.current.copyTo(m.foreground);
 }
 
 const cv::Mat& SilhouetteScorer::ScoringForeground() const { return impl_->foreground; }

@@ -40,7 +40,8 @@ TEST(TrackerOptionsCheck, RejectsEachBadValueNamingTheField) {
       {"polish_step", "0"},        {"stature_mm", "-5"},            {"stature_frames", "0"},
       {"default_stature_mm", "0"}, {"lost_confidence", "-0.5"},     {"lost_frames_to_restart", "0"},
       {"mode_kernel_sigmas", "0"},   {"facing_test_interval", "-1"}, {"facing_evidence_decay", "1.5"},
-      {"facing_flip_evidence", "0"},
+      {"facing_flip_evidence", "0"}, {"shape_frames", "-1"},        {"shape_frames", "1001"},
+      {"shape_iterations", "0"},    {"shape_refine_iterations", "-1"},
   };
   for (const BadValue& value : bad) {
     TrackerOptions options;
@@ -81,7 +82,7 @@ TEST(TrackerOptionTable, EveryFieldRoundTripsByName) {
     EXPECT_EQ(TrackerOptionText(options, field), TrackerOptionText(defaults, field)) << field.name;
   }
   // One entry per field of TrackerOptions (update the table with the struct).
-  EXPECT_EQ(names.size(), 41u);
+  EXPECT_EQ(names.size(), 44u);
 }
 
 TEST(TrackerOptionTable, SetsValuesAndNamesTheFieldInErrors) {

@@ -43,6 +43,16 @@ class SilhouetteObserver::CoarseToFine : public PoseScorer {
   CoarseToFine(PoseScorer& fine, PoseScorer& root) : fine_(fine), root_(root) {}
   void Score(std::span<const Pose> candidates, std::span<double> costs) override { fine_.Score(candidates, costs); }
   PoseScorer& RootScorer() override { return root_; }
+  bool ScoresShape() const override { return fine_.ScoresShape(); }
+  void SetWidthScales(const WidthScales& widths) override {
+    fine_.SetWidthScales(widths);
+    root_.SetWidthScales(widths);
+  }
+  void KeepObservation(int slot) override { fine_.KeepObservation(slot); }
+  void ScoreKept(int slot, std::span<const Pose> candidates, std::span<const WidthScales> widths,
+                 std::span<double> costs) override {
+    fine_.ScoreKept(slot, candidates, widths, costs);
+  }
 
  private:
   PoseScorer& fine_;

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hdtrack/core/util/atomic_file.h"
+#include "hdtrack/core/body/person_shape.h"
 #include "hdtrack/core/io/bvh_export.h"
 #include "hdtrack/core/util/error.h"
 #include "hdtrack/core/util/log.h"
@@ -20,6 +21,9 @@ void BvhOutput::Write(const TrackRow& row, const cv::Mat&) { poses_.push_back(ro
 void BvhOutput::Close() {
   bool any = false;
   for (const Pose& pose : poses_) any = any || std::isfinite(pose(0, 0));
+  if (any && bone_lengths_)
+    for (Pose& pose : poses_)
+      if (std::isfinite(pose(0, 0))) pose = ApplyBoneLengths(pose, *bone_lengths_, /*keep_feet=*/true);
   if (any)
     WriteBvh(path_, poses_, fps_);
   else

@@ -51,6 +51,16 @@ class TrackSession::TimedScorer : public PoseScorer {
     timing_.candidates += static_cast<long>(candidates.size());
   }
   PoseScorer& RootScorer() override { return root_ ? *root_ : *this; }
+  bool ScoresShape() const override { return inner_.ScoresShape(); }
+  void SetWidthScales(const WidthScales& widths) override { inner_.SetWidthScales(widths); }
+  void KeepObservation(int slot) override { inner_.KeepObservation(slot); }
+  void ScoreKept(int slot, std::span<const Pose> candidates, std::span<const WidthScales> widths,
+                 std::span<double> costs) override {
+    const auto start = Clock::now();
+    inner_.ScoreKept(slot, candidates, widths, costs);
+    timing_.score += Seconds(start);
+    timing_.candidates += static_cast<long>(candidates.size());
+  }
 
  private:
   PoseScorer& inner_;
@@ -106,7 +116,10 @@ std::span<const TrackRow> TrackSession::Push(const FrameInput& frame) {
     held_.back().image = frame.image.clone();
     held_bytes_ += static_cast<double>(frame.image.total() * frame.image.elemSize());
     constexpr double kBytesPerMb = 1024.0 * 1024.0;
-    if (!wanted || static_cast<long>(held_.size()) >= options_.read_ahead.max_frames ||
+    // With the shape pass, the read-ahead holds at least one shape window.
+    const long shape_hold = ShapePassWanted() ? options_.tracker.shape_frames : 0;
+    if ((!wanted && static_cast<long>(held_.size()) >= shape_hold) ||
+        static_cast<long>(held_.size()) >= options_.read_ahead.max_frames ||
         held_bytes_ >= options_.read_ahead.max_held_mb * kBytesPerMb)
       EndReadAhead();
     return ready_;
@@ -121,15 +134,59 @@ std::span<const TrackRow> TrackSession::Push(const FrameInput& frame) {
 void TrackSession::EndReadAhead() {
   reading_ahead_ = false;
   frames_read_ahead_ = static_cast<long>(held_.size());
-  Start();
   std::vector<FrameInput> held = std::move(held_);
   held_.clear();
   held_bytes_ = 0;
+  if (ShapePassWanted() && !held.empty()) ShapePass(held);
+  Start();
   for (const FrameInput& frame : held) Track(frame, /*owned=*/true);
 }
 
+bool TrackSession::ShapePassWanted() const {
+  return options_.shape_pass && !options_.shape && options_.tracker.shape_frames > 0 && observer_->ReadsStature();
+}
+
+// The held frames tracked once for the person's shape alone (no rows): the tracking proper
+// then starts with it, from the first frame.
+void TrackSession::ShapePass(const std::vector<FrameInput>& held) {
+  StartTracker();
+  for (const FrameInput& frame : held) {
+    if (should_stop_ && should_stop_()) return;
+    auto start = Clock::now();
+    const FrameObservation observation = observer_->Observe(frame, *tracker_);
+    timing_.observe += Seconds(start);
+    start = Clock::now();
+    tracker_->Step(observation, *scorer_);
+    timing_.track += Seconds(start);
+    if (tracker_->ShapeApplied()) break;
+  }
+  if (!tracker_->ShapeApplied()) tracker_->EstimateShapeNow(*scorer_, options_.tracker.shape_frames / 2);
+  if (!tracker_->ShapeApplied()) {
+    LogVerbose(options_.source_name + ": too few frames tracked in the read-ahead for the shape; it is estimated "
+               "while tracking");
+    return;
+  }
+  pass_shape_ = ShapePassResult{tracker_->Shape(), tracker_->ShapeWindows(), tracker_->ShapeFramesUsed()};
+  if (const auto shape = Shape())
+    LogInfo("the person's shape estimated from " + std::to_string(shape->frames_used) + " of the first frames: " +
+            DescribeShape(*shape));
+}
+
 void TrackSession::Start() {
+  StartTracker();
+  if (pass_shape_) tracker_->SetEstimatedShape(pass_shape_->shape, pass_shape_->windows, pass_shape_->frames_used);
+
+  TrackStart start;
+  start.fps = options_.fps;
+  start.stature_mm = stature_ ? stature_->stature_mm : observer_->DrawingStatureMm(*tracker_);
+  start.projection = &observer_->Projection();
+  start.camera = observer_->RenderCamera();
+  for (auto& output : outputs_) output->Begin(start);
+}
+
+void TrackSession::StartTracker() {
   started_ = true;
+  scorer_.reset();  // (it refers to the observer's scorer, which Start replaces)
   TrackerOptions tracker_options = options_.tracker;
   const ReadAheadCues& cues = observer_->Cues();
   if (observer_->ReadsStature()) {
@@ -149,15 +206,9 @@ void TrackSession::Start() {
   if (options_.read_ahead.enabled)
     if (const auto heading = HeadingFromTrack(track, options_.read_ahead.heading_min_travel_mm))
       tracker_->SetMotionHeadingHint(*heading, cues.heading_exact);
+  if (options_.shape) tracker_->SetShape(*options_.shape);
   observer_->Start(tracker_->StatureMm());
   scorer_ = std::make_unique<TimedScorer>(observer_->Scorer(), timing_);
-
-  TrackStart start;
-  start.fps = options_.fps;
-  start.stature_mm = stature_ ? stature_->stature_mm : observer_->DrawingStatureMm(*tracker_);
-  start.projection = &observer_->Projection();
-  start.camera = observer_->RenderCamera();
-  for (auto& output : outputs_) output->Begin(start);
 }
 
 void TrackSession::Track(const FrameInput& frame, bool owned) {
@@ -181,6 +232,12 @@ void TrackSession::Track(const FrameInput& frame, bool owned) {
                                     : ": the person faces the direction they move again"));
   }
   counts_.facing_against_motion += result.pose && result.facing_against_motion;
+  if (result.info.shape_updated) {
+    if (const auto shape = Shape())
+      LogInfo("frame " + std::to_string(frame.index) + ": the person's shape " +
+              (tracker_->ShapeWindows() > 1 ? "refined" : "estimated") + " from " +
+              std::to_string(shape->frames_used) + " frames: " + DescribeShape(*shape));
+  }
   if (result.info.facing_tested) {
     char text[160];
     std::snprintf(text, sizeof text, "frame %ld: facing evidence %+.4f (> 0: turned around fits better)%s", frame.index,
@@ -217,6 +274,20 @@ void TrackSession::Emit(const TrackRow& row) {
   ready_.push_back(row);
 }
 
+std::optional<ShapeRecord> TrackSession::Shape() const {
+  if (!tracker_) return std::nullopt;
+  ShapeRecord record;
+  record.shape = tracker_->Shape();
+  record.source = tracker_->ShapeGiven() ? ShapeSource::Given
+                  : tracker_->ShapeApplied() ? ShapeSource::Estimated
+                                             : ShapeSource::Model;
+  record.stature_mm = tracker_->StatureMm();
+  record.windows = tracker_->ShapeWindows();
+  record.frames_used = tracker_->ShapeFramesUsed();
+  record.bones_mm = tracker_->PersonBoneLengths();
+  return record;
+}
+
 std::span<const TrackRow> TrackSession::Finish() {
   ready_.clear();
   if (finished_) return ready_;
@@ -224,6 +295,9 @@ std::span<const TrackRow> TrackSession::Finish() {
   if (!started_) Start();
   const auto start = Clock::now();
   for (const TrackRow& row : smoother_.Flush()) Emit(row);
+  TrackEnd end;
+  if (tracker_ && tracker_->ShapeApplied()) end.bone_lengths = tracker_->PersonBoneLengths();
+  for (auto& output : outputs_) output->End(end);
   for (auto& output : outputs_) output->Close();
   timing_.output += Seconds(start);
   finished_ = true;

@@ -6,8 +6,10 @@
 #include <numbers>
 
 #include "hdtrack/core/util/error.h"
+#include "hdtrack/core/util/log.h"
 #include "hdtrack/core/io/mocap.h"
 #include "hdtrack/core/util/stats.h"
+#include "hdtrack/core/tracking/shape_estimate.h"
 
 namespace hdtrack {
 namespace {
@@ -93,6 +95,13 @@ Tracker::Tracker(const HierarchicalModel& model, const TrackerOptions& options)
   for (const Pose& mean : means) heights.push_back(mean.row(2).maxCoeff() - mean.row(2).minCoeff());
   landmark_height_per_stature_ = Median(heights) / model_stature_mm_;
   if (!(model_stature_mm_ > 500)) throw Error("tracker: the model's poses give an implausible stature");
+  model_lengths_ = MedianBoneLengths(means);
+  lengths_ = model_lengths_;
+  if (options.shape_frames > 0) {
+    shape_window_.assign(options.shape_frames, Pose::Zero());
+    shape_slots_.resize(options.shape_frames);
+    for (int f = 0; f < options.shape_frames; ++f) shape_slots_[f] = f;
+  }
 
   coords_.resize(dims_, n_);
   next_coords_.resize(dims_, n_);
@@ -217,6 +226,7 @@ bool Tracker::HeadingIsEstimated() const {
 void Tracker::ModelPoseToWorld(const Pose& model_pose, const Eigen::Vector3d& offset, double heading, Pose& world) {
   ModelPoseToNormalised(model_pose, normalised_scratch_);
   normalised_scratch_ *= scale_;
+  if (shape_applied_) normalised_scratch_ = Retarget(normalised_scratch_, lengths_);
   Eigen::Vector3d pelvis = cue_ + Eigen::Vector3d(offset.x(), offset.y(), 0);
   pelvis.z() = options_.ground_contact ? offset.z() - LowestFootZ(normalised_scratch_) : cue_.z() + offset.z();
   PlacePose(normalised_scratch_, pelvis, heading, world);
@@ -669,6 +679,12 @@ TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scor
   UpdateStature(observation);
   out.stature_mm = StatureMm();
   scale_ = out.stature_mm / model_stature_mm_;
+  if (shape_applied_) lengths_ = PersonBoneLengths();
+  if (shape_applied_ && !widths_sent_ && scorer.ScoresShape()) {
+    scorer.SetWidthScales(shape_.widths);
+    if (&scorer.RootScorer() != &scorer) scorer.RootScorer().SetWidthScales(shape_.widths);
+    widths_sent_ = true;
+  }
   if (observation.origin_mm) cue_ = *observation.origin_mm;
   motion_heading_exact_ = observation.origin_has_depth;
 
@@ -722,9 +738,88 @@ TrackerFrame Tracker::Step(const FrameObservation& observation, PoseScorer& scor
     out.status = TrackStatus::Ok;
     lost_run_ = 0;
   }
+  if (out.status == TrackStatus::Ok) UpdateShape(world, scorer);
   out.info = info_;
   UpdateMotionHeading(out.pelvis.head<2>());
   return out;
+}
+
+void Tracker::SetShape(const PersonShape& shape) {
+  shape_ = ClampShape(shape);
+  shape_applied_ = shape_given_ = true;
+  widths_sent_ = false;
+  lengths_ = PersonBoneLengths();
+}
+
+BoneLengths Tracker::ReferenceBoneLengths() const {
+  BoneLengths reference = model_lengths_;
+  const double scale = StatureMm() / model_stature_mm_;
+  for (double& length : reference) length *= scale;
+  return reference;
+}
+
+BoneLengths Tracker::PersonBoneLengths() const {
+  return shape_applied_ ? ShapeBoneLengths(ReferenceBoneLengths(), shape_) : ReferenceBoneLengths();
+}
+
+// Keeps the frame for the shape estimate; a full window estimates (or refines) the shape.
+void Tracker::UpdateShape(const Pose& world, PoseScorer& scorer) {
+  if (options_.shape_frames <= 0 || shape_given_ || model_.View() != ModelView::ThreeD || !scorer.ScoresShape())
+    return;
+  if (shape_windows_ > 0 && options_.shape_refine_iterations <= 0) return;
+  scorer.KeepObservation(shape_fill_);
+  shape_window_[shape_fill_] = world;
+  if (++shape_fill_ < options_.shape_frames) return;
+  EstimateShapeFromWindow(scorer);
+}
+
+bool Tracker::EstimateShapeNow(PoseScorer& scorer, int min_frames) {
+  if (shape_given_ || shape_fill_ < std::max(1, min_frames) || !scorer.ScoresShape()) return false;
+  EstimateShapeFromWindow(scorer);
+  return true;
+}
+
+void Tracker::SetEstimatedShape(const PersonShape& shape, int windows, long frames_used) {
+  shape_ = ClampShape(shape);
+  shape_applied_ = true;
+  shape_given_ = false;
+  shape_windows_ = windows;
+  shape_frames_used_ = frames_used;
+  shape_fill_ = 0;
+  widths_sent_ = false;
+  lengths_ = PersonBoneLengths();
+}
+
+void Tracker::EstimateShapeFromWindow(PoseScorer& scorer) {
+  const int count = shape_fill_;
+  shape_fill_ = 0;
+  ShapeEstimateOptions estimate;
+  estimate.iterations = shape_windows_ == 0 ? options_.shape_iterations : options_.shape_refine_iterations;
+  estimate.keep_feet = options_.ground_contact;
+  if (shape_windows_ > 0) {  // around the current shape: smaller first steps
+    estimate.length_step *= 0.5;
+    estimate.width_step *= 0.5;
+  }
+  const ShapeEstimateResult result =
+      EstimateShape(ReferenceBoneLengths(), std::span<const Pose>(shape_window_.data(), count),
+                    std::span<const int>(shape_slots_.data(), count), shape_, scorer, estimate);
+  LogVerbose("shape window " + std::to_string(shape_windows_ + 1) + ": " + std::to_string(result.frames_used) + " of " +
+             std::to_string(count) + " frames, silhouette mismatch " + std::to_string(result.start_cost) + " -> " +
+             std::to_string(result.cost) + " pixels");
+  if (shape_windows_ == 0) {
+    shape_ = result.shape;
+  } else {
+    const double weight = std::max(kMinShapeRefineWeight, 1.0 / (shape_windows_ + 1));
+    for (int p = 0; p < kShapeParameters; ++p)
+      ShapeParameter(shape_, p) += weight * (ShapeParameter(result.shape, p) - ShapeParameter(shape_, p));
+    shape_ = ClampShape(shape_);
+  }
+  ++shape_windows_;
+  shape_frames_used_ += result.frames_used;
+  shape_applied_ = true;
+  widths_sent_ = false;
+  lengths_ = PersonBoneLengths();
+  info_.shape_updated = true;
 }
 
 }  // namespace hdtrack

@@ -10,6 +10,10 @@
 
 namespace hdtrack {
 
+namespace {
+constexpr int kMaxShapeFrames = 1000;  // the window's observations are kept (19 KB each at 160x120)
+}  // namespace
+
 bool TrackerOptions::IsValid(std::string* why) const {
   OptionsCheck check("TrackerOptions", why);
   auto non_negative = [&](double value, std::string_view field) {
@@ -51,6 +55,11 @@ bool TrackerOptions::IsValid(std::string* why) const {
                     "must be 0 (estimated) or finite and > 0", stature_mm) &&
          check.That(stature_frames >= 1, "stature_frames", "must be >= 1", stature_frames) &&
          positive(default_stature_mm, "default_stature_mm") && share(lost_confidence, "lost_confidence") &&
+         check.That(shape_frames >= 0 && shape_frames <= kMaxShapeFrames, "shape_frames",
+                    "must be in [0, 1000] (0 = no shape estimation)", shape_frames) &&
+         check.That(shape_iterations >= 1, "shape_iterations", "must be >= 1", shape_iterations) &&
+         check.That(shape_refine_iterations >= 0, "shape_refine_iterations", "must be >= 0 (0 = estimated once)",
+                    shape_refine_iterations) &&
          check.That(lost_frames_to_restart >= 1, "lost_frames_to_restart", "must be >= 1", lost_frames_to_restart);
 }
 
@@ -99,6 +108,9 @@ const std::array kFields = std::to_array<TrackerOptionField>({
     {"stature_mm", &O::stature_mm},
     {"stature_frames", &O::stature_frames},
     {"default_stature_mm", &O::default_stature_mm},
+    {"shape_frames", &O::shape_frames},
+    {"shape_iterations", &O::shape_iterations},
+    {"shape_refine_iterations", &O::shape_refine_iterations},
     {"lost_confidence", &O::lost_confidence},
     {"lost_frames_to_restart", &O::lost_frames_to_restart},
 });

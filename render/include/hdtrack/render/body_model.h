@@ -6,6 +6,7 @@
 #include <array>
 #include <string_view>
 
+#include "hdtrack/core/body/person_shape.h"
 #include "hdtrack/core/body/skeleton.h"
 
 namespace hdtrack::render {
@@ -34,6 +35,9 @@ struct BodyRatios {
 struct BodyShape {
   double stature_mm = 1750;
   BodyRatios ratios;
+  // The person's own widths (core/body/person_shape.h): every radius of the legs, the arms
+  // and the torso (girdles and neck included; not the head) multiplied by its part's scale.
+  WidthScales widths;
 };
 
 struct Cone {  // frustum from p0 (radius r0) to p1 (radius r1), world mm

@@ -111,6 +111,18 @@ class SilhouetteScorer : public PoseScorer {
   // Throws hdtrack::Error when a worker process ended or hung (the scorer is then unusable).
   void Score(std::span<const Pose> candidates, std::span<double> costs) override;
 
+  // The person's shape (core/tracking/pose_scorer.h): widths for every later Score (the
+  // shape given at construction keeps its ratios; its widths are replaced), and the
+  // observations the shape estimate weighs again: KeepObservation copies the current
+  // scoring-resolution foreground into `slot` (allocating only the first time a slot is
+  // used), ScoreKept scores on a kept one with per-candidate widths, silhouettes only,
+  // whatever the workers (the same costs with threads or processes, any count).
+  bool ScoresShape() const override { return true; }
+  void SetWidthScales(const WidthScales& widths) override;
+  void KeepObservation(int slot) override;
+  void ScoreKept(int slot, std::span<const Pose> candidates, std::span<const WidthScales> widths,
+                 std::span<double> costs) override;
+
   const cv::Mat& ScoringForeground() const;  // CV_8U 0/255, width x height
   int Width() const;
   int Height() const;

@@ -16,6 +16,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "hdtrack/core/body/body_build.h"
 #include "hdtrack/core/body/camera.h"
 #include "hdtrack/core/tracking/joint_angles.h"
 #include "hdtrack/core/body/projection.h"
@@ -38,10 +39,16 @@ struct TrackStart {
   const Camera* camera = nullptr;     // when the figure can be rendered (perspective)
 };
 
+// What the outputs learn when tracking ends (before Close).
+struct TrackEnd {
+  std::optional<BoneLengths> bone_lengths;  // the person's (when their shape was estimated or given)
+};
+
 class TrackOutput {
  public:
   virtual ~TrackOutput() = default;
   virtual void Begin(const TrackStart& start) {}
+  virtual void End(const TrackEnd& end) {}
   // Whether Write needs the frame's image (the session then holds it through the smoothing lag).
   virtual bool DrawsFrames() const { return false; }
   // One row; `image` is the frame's (empty unless DrawsFrames).
@@ -62,10 +69,13 @@ class CsvOutput : public TrackOutput {
 
 // A BVH of a canonical skeleton fitted to the whole track (core/io/bvh_export.h); poses are
 // kept until Close (432 bytes a frame). Not written, with a warning, when no row has a pose.
+// With the person's bone lengths (TrackEnd) every pose is retargeted to them first, so the
+// skeleton has the person's estimated proportions (also in the frames before the estimate).
 class BvhOutput : public TrackOutput {
  public:
   explicit BvhOutput(std::string path) : path_(std::move(path)) {}
   void Begin(const TrackStart& start) override { fps_ = start.fps; }
+  void End(const TrackEnd& end) override { bone_lengths_ = end.bone_lengths; }
   void Write(const TrackRow& row, const cv::Mat&) override;
   void Close() override;
 
@@ -73,6 +83,7 @@ class BvhOutput : public TrackOutput {
   std::string path_;
   double fps_ = 30;
   PoseSequence poses_;
+  std::optional<BoneLengths> bone_lengths_;
 };
 
 // Overlay (paper figure 10): the frame with the fitted figure tinted and outlined and its

@@ -26,6 +26,7 @@
 #include "hdtrack/core/tracking/track_smoother.h"
 #include "hdtrack/core/tracking/tracker.h"
 #include "hdtrack/pipeline/frame_observer.h"
+#include "hdtrack/pipeline/shape_file.h"
 #include "hdtrack/pipeline/track_outputs.h"
 
 namespace hdtrack::pipeline {
@@ -57,6 +58,12 @@ struct SessionOptions {
   double fps = 30;         // of the outputs (BVH, TRC, overlay video)
   long max_frames = 0;     // frames tracked at most (0 = all); later frames only feed the read-ahead
   std::string source_name = "frames";  // what errors and warnings call the input
+  // The person's shape given (core/body/person_shape.h; `track --shape FILE`): applied from
+  // the first frame, not estimated. Empty: estimated when tracker.shape_frames > 0.
+  std::optional<PersonShape> shape;
+  // Estimate the shape first from the read-ahead's frames (tracked once for it alone), so
+  // that every row has it (true), or only while tracking, from the end of the first window.
+  bool shape_pass = true;
 
   bool IsValid(std::string* why) const;
   void Check() const;  // throws Error with IsValid's reason
@@ -110,11 +117,22 @@ class TrackSession {
   const std::optional<StatureEstimate>& Stature() const { return stature_; }
   long FramesReadAhead() const { return frames_read_ahead_; }
   const Tracker* CurrentTracker() const { return tracker_.get(); }
+  // The person's shape tracked with (given, estimated, or the model's), once tracking started.
+  std::optional<ShapeRecord> Shape() const;
 
  private:
   class TimedScorer;
   void EndReadAhead();
-  void Start();
+  void Start();         // the tracker, then the outputs
+  void StartTracker();  // the stature, the tracker, the observer's scorer
+  bool ShapePassWanted() const;
+  void ShapePass(const std::vector<FrameInput>& held);
+  struct ShapePassResult {
+    PersonShape shape;
+    int windows = 0;
+    long frames_used = 0;
+  };
+  std::optional<ShapePassResult> pass_shape_;
   // `owned`: frame.image is the session's own copy (a held frame), kept for drawing uncopied.
   void Track(const FrameInput& frame, bool owned = false);
   void Emit(const TrackRow& row);

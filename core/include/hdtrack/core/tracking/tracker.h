@@ -77,6 +77,15 @@
 // -facing_flip_evidence so that a change shows within a few tests.
 // Stature (beyond the paper): given, or the median of the observations'
 // per-frame stature measurements over the first stature_frames frames.
+// Shape (beyond the paper, core/body/person_shape.h): with a scorer that ScoresShape, the
+// first shape_frames frames tracked ok are kept with their observations and the person's
+// proportions and widths estimated from them (core/tracking/shape_estimate.h); from then on
+// every candidate is retargeted to the person's bone lengths before it is placed (so the
+// output poses have them) and drawn with their widths. Each further window of shape_frames
+// frames refines the estimate (shape_refine_iterations, 0 = no refinement), damped: the
+// k-th window moves the shape 1 / (k + 1) of the way to its estimate, at least
+// kMinShapeRefineWeight. A shape given with SetShape is applied from the first frame and not
+// estimated.
 //
 // No allocation per particle: every buffer is sized in the constructor.
 #include <Eigen/Core>
@@ -87,6 +96,7 @@
 #include <string>
 #include <vector>
 
+#include "hdtrack/core/body/person_shape.h"
 #include "hdtrack/core/model/hierarchical_model.h"
 #include "hdtrack/core/tracking/observation.h"
 #include "hdtrack/core/tracking/pose_scorer.h"
@@ -156,6 +166,12 @@ struct TrackerOptions {
   double stature_mm = 0;               // 0: estimated from the observations
   int stature_frames = 10;
   double default_stature_mm = 1700;    // until a measurement arrives
+  // Shape (beyond the paper): frames per estimation window (0 = no estimation: the model's
+  // proportions and the renderer's default widths), iterations of the first estimate and of
+  // each refinement (0 = estimated once).
+  int shape_frames = 60;
+  int shape_iterations = 12;
+  int shape_refine_iterations = 3;
   // Lost / restart.
   double lost_confidence = 0.2;
   int lost_frames_to_restart = 3;
@@ -173,6 +189,7 @@ struct TrackerStepInfo {  // diagnostics
   bool facing_tested = false;   // the facing test ran this frame
   double facing_evidence = 0;   // after it (> 0: turned around fits better)
   bool facing_flipped = false;  // and turned the particles around
+  bool shape_updated = false;   // the person's shape was estimated or refined this frame
 };
 
 struct TrackerFrame {
@@ -192,6 +209,9 @@ struct TrackerFrame {
 // positions, oriented along the travel from the first to the last; empty when
 // the travel is shorter than min_travel_mm.
 std::optional<double> HeadingFromTrack(const std::deque<Eigen::Vector2d>& positions, double min_travel_mm);
+
+// The smallest share of the way a refinement moves the shape toward its window's estimate.
+inline constexpr double kMinShapeRefineWeight = 0.2;
 
 class Tracker {
  public:
@@ -215,6 +235,24 @@ class Tracker {
   void SetMotionHeadingHint(double heading, bool exact = true);
   // The person faces against the motion heading (the facing test turned them around).
   bool FacingAgainstMotion() const { return facing_against_motion_; }
+
+  // The person's shape: given (applied from the next frame, no estimation) or estimated.
+  void SetShape(const PersonShape& shape);
+  // A shape estimated before (e.g. by a first pass over the same frames): applied from the
+  // next frame and refined as if it came from `windows` windows of this tracker.
+  void SetEstimatedShape(const PersonShape& shape, int windows, long frames_used);
+  // Estimates the shape now from the frames of the current window, when it holds at least
+  // min_frames (and the shape is not given); true when it did.
+  bool EstimateShapeNow(PoseScorer& scorer, int min_frames);
+  const PersonShape& Shape() const { return shape_; }
+  bool ShapeApplied() const { return shape_applied_; }
+  bool ShapeGiven() const { return shape_given_; }
+  int ShapeWindows() const { return shape_windows_; }     // estimation windows so far
+  long ShapeFramesUsed() const { return shape_frames_used_; }  // frames the estimate weighed
+  // The model's median bone lengths at the current stature, and the person's (the model's
+  // when no shape is applied).
+  BoneLengths ReferenceBoneLengths() const;
+  BoneLengths PersonBoneLengths() const;
 
  private:
   void ModelPoseToNormalised(const Pose& model_pose, Pose& normalised) const;
@@ -244,6 +282,8 @@ class Tracker {
   void PolishPart(int node_index, PoseScorer& scorer);
   void PolishPlacement(PoseScorer& scorer);
   void Polish(PoseScorer& scorer);
+  void UpdateShape(const Pose& world, PoseScorer& scorer);
+  void EstimateShapeFromWindow(PoseScorer& scorer);
   static constexpr int kPlacementPolishCandidates = 9;  // centre and +- along x, y, z, heading
 
   const HierarchicalModel& model_;
@@ -301,6 +341,17 @@ class Tracker {
   double estimate_heading_ = 0;
   Pose scratch_pose_ = Pose::Zero(), normalised_scratch_ = Pose::Zero();
   TrackerStepInfo info_;
+
+  // Shape: the model's bone lengths (model scale), the person's shape and lengths (current
+  // stature), the estimation window (poses; the scorer keeps the observations).
+  BoneLengths model_lengths_{};
+  PersonShape shape_;
+  BoneLengths lengths_{};
+  bool shape_applied_ = false, shape_given_ = false, widths_sent_ = false;
+  int shape_windows_ = 0, shape_fill_ = 0;
+  long shape_frames_used_ = 0;
+  std::vector<Pose> shape_window_;
+  std::vector<int> shape_slots_;
 
   // Refinement: per part node, its samples' eigen coordinates (dims x at least (part_samples + 1)).
   std::vector<Eigen::MatrixXd> part_coords_;
