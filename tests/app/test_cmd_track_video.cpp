@@ -307,5 +307,75 @@ TEST_F(TrackVideo, FromTheSideTheColourLayoutTellsWhichLegIsNearer) {
   EXPECT_GT(binary, 1.2 * coloured);
 }
 
+
+// Each person's own shape (issue 12 item 2) on a person the model never saw: CMU 07_01 (a
+// body and proportions of their own; this suite's model saw only Bandai Namco's one
+// skeleton), drawn with `synth --body varied` (superquadrics, girth 1.11, not the scorer's
+// cones) at 45 degrees, stature estimated. The shape is estimated from the read-ahead's 60
+// frames, written beside the track, and reused with --shape.
+TEST_F(TrackVideo, AnUnseenPersonsShapeIsEstimatedWrittenAndReused) {
+  const fs::path walk = test::SharedData() / "mocap/cmu/07_01.bvh";
+  if (!fs::exists(walk)) GTEST_SKIP() << walk << " not found";
+  const std::string clip = *dir_ / "cmu07";
+  ASSERT_EQ(test::RunHdtrack("-q synth --mocap " + walk.string() +
+                                 " --view oblique:45 --size 640x480 --skip-frames 10 --frames 60 --noise 2 --body varied "
+                                 "--seed 1 --out " + clip + ".mp4 --truth " + clip + "-truth.csv --camera-out " + clip +
+                                 ".yml --background-out " + clip + ".png",
+                             clip + "-synth.log"),
+            0)
+      << ReadAll(clip + "-synth.log");
+  auto track = [&](const std::string& name, const std::string& extra) {
+    const std::string out = clip + "-" + name + ".csv";
+    const std::string args = "-q track --video " + clip + ".mp4 --camera " + clip + ".yml --model " +
+                             (*dir_ / "model.hdm") + " --background " + clip + ".png --out " + out + " " + extra;
+    EXPECT_EQ(test::RunHdtrack(args, clip + "-" + name + ".log"), 0) << ReadAll(clip + "-" + name + ".log");
+    return out;
+  };
+  const std::vector<TrackRow> truth = ReadTrackCsv(clip + "-truth.csv");
+  auto error = [&](const std::string& csv) { return Evaluate(truth, ReadTrackCsv(csv), nullptr).mpjpe_aligned_mm.mean; };
+
+  const std::string estimated = track("shape", "--bvh " + clip + "-shape.bvh");
+  const std::string off = track("off", "--shape-frames 0");
+  const double with_shape = error(estimated), without = error(off);
+  std::printf("CMU 07_01, varied body, oblique:45, pelvis-aligned MPJPE: shape estimated %.1f mm, off %.1f mm\n",
+              with_shape, without);
+  const nlohmann::json shape = nlohmann::json::parse(ReadAll(clip + "-shape.shape.json"));
+  EXPECT_EQ(shape.at("source"), "estimated");
+  EXPECT_GE(shape.at("frames_used").get<long>(), 40);
+  // The varied body is heavier than the cones (girth 1.11, area 1.17 x the cones' at 45
+  // degrees): the legs and the torso come out wider.
+  EXPECT_GT(shape.at("factors").at("leg_width").get<double>(), 1.05);
+  EXPECT_GT(shape.at("factors").at("torso_width").get<double>(), 1.0);
+  EXPECT_EQ(nlohmann::json::parse(ReadAll(clip + "-off.shape.json")).at("source"), "model");
+  // Bound (docs/BENCHMARKS.md, "Each person's own shape"): measured 60.5 mm with the shape
+  // and 71.7 mm without on this clip (this suite's model; 59.1 and 82.2 mm with the
+  // leave-one-subject-out model of the benchmark). 66 mm: the same clip tracked without the
+  // shape estimate fails it.
+  constexpr double kBoundMm = 66;
+  EXPECT_LT(with_shape, kBoundMm);
+  EXPECT_GT(without, kBoundMm);
+
+  // The BVH has the person's bone lengths (centimetres): its thigh and forearm are the shape's.
+  const Bvh bvh = ParseBvh(clip + "-shape.bvh");
+  for (const char* joint : {"l_knee", "r_wrist", "l_ankle"}) {
+    const int index = bvh.FindJoint(joint);
+    ASSERT_GE(index, 0) << joint;
+    EXPECT_NEAR(bvh.joints[index].offset.norm() * 10, shape.at("bones_mm").at(joint).get<double>(), 1.0) << joint;
+  }
+
+  // Reused: the rows' bones are the file's lengths (no smoothing), and the file says given.
+  const std::string reused = track("reused", "--shape " + clip + "-shape.shape.json --smooth 0");
+  const nlohmann::json again = nlohmann::json::parse(ReadAll(clip + "-reused.shape.json"));
+  EXPECT_EQ(again.at("source"), "given");
+  EXPECT_EQ(again.at("factors"), shape.at("factors"));
+  const double thigh = again.at("bones_mm").at("l_knee").get<double>();
+  for (const TrackRow& row : ReadTrackCsv(reused))
+    if (row.pose) {
+      ASSERT_NEAR((row.pose->col(J(Joint::LKnee)) - row.pose->col(J(Joint::LHip))).norm(), thigh, 0.1);
+      ASSERT_NEAR((row.pose->col(J(Joint::RWrist)) - row.pose->col(J(Joint::RElbow))).norm(),
+                  again.at("bones_mm").at("r_wrist").get<double>(), 0.1);
+    }
+}
+
 }  // namespace
 }  // namespace hdtrack

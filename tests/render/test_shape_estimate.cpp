@@ -190,12 +190,14 @@ TEST(ShapeEstimate, RecoversASynthPersonsProportionsAndWidthsFrom60Frames) {
   for (int p = 0; p < kShapeParameters; ++p)
     std::printf("%-15s truth %.3f estimate %.3f\n", std::string(ShapeParameterName(p)).c_str(),
                 ShapeParameter(truth, p), ShapeParameter(s, p));
-  // Limb lengths within 3 % (the thigh of 400 mm: 12 mm, 0.7 scoring pixels at this range).
+  // Leg and torso lengths within 3 % (the thigh of 400 mm: 12 mm, 0.4 scoring pixels at this
+  // range); the arm's within 4 % (forearm and upper arm 250-290 mm, 9-10 scoring pixels: 3 %
+  // of them is under a third of a pixel, and the arm is in front of the torso in half the frames).
   EXPECT_NEAR(s.thigh, truth.thigh, 0.03);
   EXPECT_NEAR(s.shank, truth.shank, 0.03);
   EXPECT_NEAR(s.torso, truth.torso, 0.03);
-  EXPECT_NEAR(s.upper_arm, truth.upper_arm, 0.03);
-  EXPECT_NEAR(s.forearm, truth.forearm, 0.03);
+  EXPECT_NEAR(s.upper_arm, truth.upper_arm, 0.04);
+  EXPECT_NEAR(s.forearm, truth.forearm, 0.04);
   // Widths within 10 %, the arms' within 15 %: an arm is 2-3 scoring pixels wide here (10 %
   // of it is a quarter of a pixel) and in front of the torso in half the frames.
   EXPECT_NEAR(s.widths.legs, truth.widths.legs, 0.1);

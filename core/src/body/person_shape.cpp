@@ -43,8 +43,18 @@ double& ShapeParameter(PersonShape& shape, int index) {
 
 double ShapeParameter(const PersonShape& shape, int index) { return ShapeParameter(const_cast<PersonShape&>(shape), index); }
 
-double ShapeParameterMin(int index) { return index < kFirstWidth ? kMinLength : kMinWidth; }
-double ShapeParameterMax(int index) { return index < kFirstWidth ? kMaxLength : kMaxWidth; }
+constexpr int kShoulderWidth = 5, kHipWidth = 6;
+constexpr double kMinGirdle = 0.8, kMaxGirdle = 1.5;
+
+double ShapeParameterMin(int index) {
+  if (index == kShoulderWidth || index == kHipWidth) return kMinGirdle;
+  return index < kFirstWidth ? kMinLength : kMinWidth;
+}
+double ShapeParameterMax(int index) {
+  if (index == kShoulderWidth || index == kHipWidth) return kMaxGirdle;
+  return index < kFirstWidth ? kMaxLength : kMaxWidth;
+}
+double ShapeParameterSigma(int index) { return index < kShoulderWidth ? 0.1 : 0.2; }
 
 PersonShape ClampShape(PersonShape shape) {
   for (int p = 0; p < kShapeParameters; ++p) {

@@ -83,11 +83,21 @@ ShapeEstimateResult EstimateShape(const BoneLengths& reference, std::span<const 
       std::copy_n(frame_costs.begin(), count, costs.begin() + static_cast<size_t>(f) * kProbes);
     }
   };
+  int frames_used = frames;
+  // The prior: options.prior_px per frame used at one ShapeParameterSigma from the average build.
+  auto prior = [&](const PersonShape& shape) {
+    double sum = 0;
+    for (int p = 0; p < kShapeParameters; ++p) {
+      const double z = (ShapeParameter(shape, p) - 1) / ShapeParameterSigma(p);
+      sum += z * z;
+    }
+    return options.prior_px * frames_used * sum;
+  };
   auto total = [&](int q) {
     double sum = 0;
     for (int f = 0; f < frames; ++f)
       if (used[f]) sum += costs[static_cast<size_t>(f) * kProbes + q];
-    return sum;
+    return sum + prior(probes[q].shape);
   };
 
   ShapeEstimateResult result;
@@ -112,7 +122,7 @@ ShapeEstimateResult EstimateShape(const BoneLengths& reference, std::span<const 
                        [&](int a, int b) { return costs[static_cast<size_t>(a) * kProbes] < costs[static_cast<size_t>(b) * kProbes]; });
       const int dropped = std::min(frames - 1, static_cast<int>(std::floor(options.trim * frames)));
       for (int i = frames - dropped; i < frames; ++i) used[order[i]] = 0;
-      result.frames_used = frames - dropped;
+      result.frames_used = frames_used = frames - dropped;
       result.start_cost = total(0);
     }
     for (int q = 0; q < kProbes; ++q) totals[q] = total(q);

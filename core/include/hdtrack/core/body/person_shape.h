@@ -37,11 +37,18 @@ inline constexpr int kShapeParameters = 10;
 std::string_view ShapeParameterName(int index);  // "thigh", ..., "leg_width", "arm_width", "torso_width"
 double& ShapeParameter(PersonShape& shape, int index);
 double ShapeParameter(const PersonShape& shape, int index);
-// Plausible adult ranges of each factor (checked when a shape is read or estimated): lengths
-// +-15 % of the model's build (adult segment lengths at one stature spread about +-5 %, two
-// standard deviations +-10 %), widths 0.7 to 1.5 (lean to heavy, and clothes).
+// Plausible adult ranges of each factor (checked when a shape is read or estimated): limb
+// and torso lengths +-15 % of the model's build (adult segment lengths at one stature spread
+// about +-5 %, two standard deviations +-10 %); shoulder and hip width 0.8 to 1.5 (where
+// mocap places the shoulder and hip joints differs between capture set-ups by up to 50 %:
+// CMU's hips are 100 mm from the pelvis, the models' about 66); widths 0.7 to 1.5 (lean to
+// heavy, and clothes).
 double ShapeParameterMin(int index);
 double ShapeParameterMax(int index);
+// How far from 1 each factor may typically be (the prior of the estimate, wider than the
+// population's spread so that it only holds what the silhouettes barely see): limb and torso
+// lengths 0.1, shoulder and hip width and the widths 0.2.
+double ShapeParameterSigma(int index);
 // Every factor clamped into its range.
 PersonShape ClampShape(PersonShape shape);
 // False with the first factor out of range (or not finite) named in `why`.

@@ -15,7 +15,8 @@
 // of the parabola through its three costs, clamped to +-step (a direction that neither
 // probe improves halves its step); when the moved shape costs more than the best single
 // probe, the best probe is taken and every step halves. The factors stay within their
-// plausible ranges. About 2 frames' tracking work per iteration over 60 frames.
+// plausible ranges. The cost adds a prior (ShapeEstimateOptions::prior_px). About 2 frames'
+// tracking work per iteration over 60 frames.
 #include <span>
 
 #include "hdtrack/core/body/person_shape.h"
@@ -29,11 +30,15 @@ struct ShapeEstimateOptions {
   double width_step = 0.08;   // first step of the width factors
   double trim = 0.2;          // share of the window's frames left out (the worst at the start shape)
   bool keep_feet = true;      // re-placed poses keep their lowest foot's height (ground contact)
+  // A Gaussian prior around the average build (every factor 1): this many pixels of mismatch
+  // per frame used at one ShapeParameterSigma from it, so that a factor the silhouettes
+  // barely see (an arm's width, with the arm's pose a little off) stays near 1.
+  double prior_px = 1;
 };
 
 struct ShapeEstimateResult {
   PersonShape shape;
-  double start_cost = 0, cost = 0;  // summed over the frames used, at the start and at the result
+  double start_cost = 0, cost = 0;  // summed over the frames used (and the prior), at the start and at the result
   int frames_used = 0;
 };
 
