@@ -347,7 +347,7 @@ TEST_F(TrackVideo, AnUnseenPersonsShapeIsEstimatedWrittenAndReused) {
   EXPECT_GT(shape.at("factors").at("leg_width").get<double>(), 1.05);
   EXPECT_GT(shape.at("factors").at("torso_width").get<double>(), 1.0);
   EXPECT_EQ(nlohmann::json::parse(ReadAll(clip + "-off.shape.json")).at("source"), "model");
-  // Bound (docs/BENCHMARKS.md, "Each person's own shape"): measured 60.5 mm with the shape
+  // Bound (docs/BENCHMARKS.md, "Each person's own shape"): measured 60.8 mm with the shape
   // and 71.7 mm without on this clip (this suite's model; 59.1 and 82.2 mm with the
   // leave-one-subject-out model of the benchmark). 66 mm: the same clip tracked without the
   // shape estimate fails it.
