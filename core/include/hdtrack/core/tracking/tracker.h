@@ -171,7 +171,7 @@ struct TrackerOptions {
   // each refinement (0 = estimated once).
   int shape_frames = 60;
   int shape_iterations = 12;
-  int shape_refine_iterations = 3;
+  int shape_refine_iterations = 0;  // off: with the window's poses held the current shape stays (BENCHMARKS)
   // Lost / restart.
   double lost_confidence = 0.2;
   int lost_frames_to_restart = 3;
