@@ -22,21 +22,6 @@ double BoardGrey(const BoardPattern& board, double x, double y) {
   return square % 2 == 0 ? kBlack : kWhite;
 }
 
-// The rotation of a camera at `centre` looking at `target`, turned `roll` about its axis:
-// rows are the camera's x (image right), y (image down) and z (viewing) axes in world terms.
-Eigen::Matrix3d LookAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& target, double roll) {
-  const Eigen::Vector3d z = (target - centre).normalized();
-  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitY());
-  if (x.norm() < 1e-9) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d r;
-  r.row(0) = std::cos(roll) * x + std::sin(roll) * y;
-  r.row(1) = -std::sin(roll) * x + std::cos(roll) * y;
-  r.row(2) = z;
-  return r;
-}
-
 bool SeesEveryCorner(const Camera& camera, const BoardPattern& board) {
   const double mx = 0.05 * camera.width, my = 0.05 * camera.height;
   for (int j = -1; j <= board.rows; ++j)
@@ -106,7 +91,7 @@ std::vector<Camera> BoardViews(const Camera& intrinsics, const BoardPattern& boa
         board_centre + Eigen::Vector3d((uniform(rng) - 0.5) * 0.7 * board_width,
                                        (uniform(rng) - 0.5) * 0.7 * (board.rows + 3) * board.square_mm, 0);
     Camera camera = intrinsics;
-    camera.rotation = LookAt(centre, target, roll);
+    camera.rotation = LookAtRotation(centre, target, Eigen::Vector3d::UnitY(), roll);  // the board's y up the image
     camera.translation = -camera.rotation * centre;
     if (SeesEveryCorner(camera, board)) views.push_back(camera);
   }

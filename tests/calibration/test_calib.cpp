@@ -51,21 +51,12 @@ TsaiIntrinsics Start(const TsaiIntrinsics& truth) {
   return s;
 }
 
-// Camera at `centre` looking at `target` (world z up, image y down).
+// Camera at `centre` looking at `target` (world z up, image y down), turned `roll` radians
+// about its axis (the opposite sense to LookAtRotation's roll, as these poses were made).
 Pose LookAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& target, double roll) {
-  const Eigen::Vector3d z = (target - centre).normalized();
-  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
-  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d r;
-  r.row(0) = x;
-  r.row(1) = y;
-  r.row(2) = z;
-  r = Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix() * r;
   Pose p;
-  p.rotation = r;
-  p.translation = -r * centre;
+  p.rotation = LookAtRotation(centre, target, Eigen::Vector3d::UnitZ(), -roll);
+  p.translation = -p.rotation * centre;
   return p;
 }
 

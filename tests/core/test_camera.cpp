@@ -122,6 +122,33 @@ TEST(Camera, TsaiProjectionSolvesForTheDistortedRadius) {
     }
 }
 
+TEST(Camera, LookAtRotationAimsTheCameraWithUpUpTheImage) {
+  const Eigen::Vector3d centre(3000, -2000, 1500), target(200, 100, 900), up = Eigen::Vector3d::UnitZ();
+  const Eigen::Matrix3d r = LookAtRotation(centre, target, up, 0);
+  EXPECT_NEAR((r * r.transpose() - Eigen::Matrix3d::Identity()).norm(), 0, 1e-12);
+  EXPECT_NEAR(r.determinant(), 1, 1e-12);
+  EXPECT_NEAR((r.row(2).transpose() - (target - centre).normalized()).norm(), 0, 1e-12);
+  const Camera cam = Camera::Pinhole(640, 480, 800, 800, 320, 240, r, -r * centre);
+  EXPECT_NEAR((cam.Project(target) - Eigen::Vector2d(320, 240)).norm(), 0, 1e-9);
+  // A point straight above the target is straight above it in the image.
+  const Eigen::Vector2d above = cam.Project(target + 300 * up);
+  EXPECT_NEAR(above.x(), 320, 1e-9);
+  EXPECT_LT(above.y(), 240 - 10);
+  // Roll turns the camera's x towards its y: the same rows turned in the image plane, the
+  // scene counter-clockwise (the point above the target moves left).
+  const double roll = 0.3;
+  Eigen::Matrix3d turn;
+  turn << std::cos(roll), std::sin(roll), 0, -std::sin(roll), std::cos(roll), 0, 0, 0, 1;
+  const Eigen::Matrix3d rolled = LookAtRotation(centre, target, up, roll);
+  EXPECT_NEAR((rolled - turn * r).norm(), 0, 1e-12);
+  const Camera rolled_cam = Camera::Pinhole(640, 480, 800, 800, 320, 240, rolled, -rolled * centre);
+  EXPECT_LT(rolled_cam.Project(target + 300 * up).x(), 320 - 10);
+  // Looking straight along `up`: x is the world's x axis, still a rotation.
+  const Eigen::Matrix3d down = LookAtRotation({0, 0, 2000}, {0, 0, 0}, up, 0);
+  EXPECT_NEAR((down.row(0).transpose() - Eigen::Vector3d::UnitX()).norm(), 0, 1e-12);
+  EXPECT_NEAR(down.determinant(), 1, 1e-12);
+}
+
 TEST(Camera, OpenCvYamlRoundTripKeepsTheDistortion) {
   test::TempDir dir;
   Camera cam = SideCamera();

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/QR>
 #include <limits>
@@ -63,6 +64,23 @@ double TsaiDistortedRadius(double kappa1, double ru) {
     if (std::abs(step) < 1e-14 * (1 + std::abs(rd))) break;
   }
   return rd;
+}
+
+Eigen::Matrix3d LookAtRotation(const Eigen::Vector3d& centre, const Eigen::Vector3d& target,
+                               const Eigen::Vector3d& up, double roll) {
+  const Eigen::Vector3d z = (target - centre).normalized();
+  Eigen::Vector3d x = z.cross(up);
+  if (x.norm() < 1e-9) {  // looking along `up`: the world's x (or y) axis, perpendicular to the view
+    x = Eigen::Vector3d::UnitX() - z.x() * z;
+    if (x.norm() < 1e-9) x = Eigen::Vector3d::UnitY() - z.y() * z;
+  }
+  x.normalize();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Matrix3d r;
+  r.row(0) = std::cos(roll) * x + std::sin(roll) * y;
+  r.row(1) = -std::sin(roll) * x + std::cos(roll) * y;
+  r.row(2) = z;
+  return r;
 }
 
 Camera Camera::Pinhole(int width, int height, double fx, double fy, double cx, double cy,

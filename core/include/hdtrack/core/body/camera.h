@@ -66,6 +66,14 @@ class Camera {
   bool HasDistortion() const;
 };
 
+// The rotation (x_cam = R x_world + t) of a camera at `centre` looking at `target`: rows are
+// the camera's x (image right), y (image down) and z (viewing) axes in world terms. With
+// roll 0, `up` (a world direction, not along the view) points up the image and x is
+// perpendicular to it; `roll` (radians) then turns x towards y (the scene turns the other
+// way in the image). Looking along `up`, x is the world x axis made perpendicular to the view.
+Eigen::Matrix3d LookAtRotation(const Eigen::Vector3d& centre, const Eigen::Vector3d& target,
+                               const Eigen::Vector3d& up, double roll);
+
 // camera.yml (SPEC section 4), OpenCV FileStorage YAML, readable by cv::FileStorage.
 // Load errors name the file and the missing or malformed key.
 Camera LoadCamera(const std::string& path);
