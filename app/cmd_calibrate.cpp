@@ -27,8 +27,6 @@
 namespace hdtrack::app {
 namespace {
 
-using namespace hdtrack::calib;
-
 struct CalibrateOptions {
   std::vector<std::string> images;
   std::string board, points, sensor, image_size, centre, ground, out, report;
@@ -85,8 +83,8 @@ std::string Fixed(double v, int digits) {
   return b;
 }
 
-void PrintErrors(const CalibrationErrors& e) {
-  auto line = [](const char* what, const ErrorStats& s, const char* unit) {
+void PrintErrors(const calib::CalibrationErrors& e) {
+  auto line = [](const char* what, const calib::ErrorStats& s, const char* unit) {
     std::printf("  %-28s mean %.6f  stddev %.6f  max %.6f  rms %.6f %s\n", what, s.mean, s.stddev, s.max, s.rms, unit);
   };
   line("distorted image-plane error", e.distorted_px, "px");
@@ -95,9 +93,9 @@ void PrintErrors(const CalibrationErrors& e) {
   std::printf("  normalised calibration error %.6f\n", e.normalised.mean);
 }
 
-void PrintIntrinsics(const MethodReport& r, const Camera& ground, const std::string& ground_name) {
+void PrintIntrinsics(const calib::MethodReport& r, const Camera& ground, const std::string& ground_name) {
   if (r.tsai) {
-    const TsaiResult& t = *r.tsai;
+    const calib::TsaiResult& t = *r.tsai;
     const TsaiIntrinsics& in = t.intrinsics;
     // Without a data sheet the sensor unit is one pixel (SensorFromImageSize).
     const bool pixel_units = in.dx == 1 && in.dy == 1 && in.dpx == 1 && in.dpy == 1;
@@ -109,7 +107,7 @@ void PrintIntrinsics(const MethodReport& r, const Camera& ground, const std::str
     std::printf("  k1 %.6f  k2 %.6f  p1 %.6f  p2 %.6f  k3 %.6f\n", d[0], d[1], d[2], d[3], d[4]);
   }
   std::printf("  fx, fy = %.3f, %.3f px   cx, cy = %.3f, %.3f px\n", ground.fx, ground.fy, ground.cx, ground.cy);
-  const Eigen::Vector3d a = WillsonAnglesFromRotation(ground.rotation) * 180 / M_PI;
+  const Eigen::Vector3d a = calib::WillsonAnglesFromRotation(ground.rotation) * 180 / M_PI;
   const Eigen::Vector3d& t = ground.translation;
   const Eigen::Vector3d c = ground.Centre();
   std::printf("  world frame from %s: T = (%.4f, %.4f, %.4f) mm, Rx, Ry, Rz = (%.6f, %.6f, %.6f) deg,\n"
@@ -117,9 +115,9 @@ void PrintIntrinsics(const MethodReport& r, const Camera& ground, const std::str
               ground_name.c_str(), t.x(), t.y(), t.z(), a.x(), a.y(), a.z(), c.x(), c.y(), c.z());
 }
 
-void PrintReport(const MethodReport& r, const std::vector<View>& views, std::size_t ground) {
+void PrintMethodReport(const calib::MethodReport& r, const std::vector<calib::View>& views, std::size_t ground) {
   if (r.tsai) {
-    const TsaiResult& t = *r.tsai;
+    const calib::TsaiResult& t = *r.tsai;
     std::printf("\nTsai (%s, %zu view%s; refined: f, kappa1%s%s and each pose)\n", t.coplanar ? "coplanar" : "non-coplanar",
                 views.size(), views.size() == 1 ? "" : "s", t.centre_refined ? ", Cx, Cy" : "", t.sx_refined ? ", sx" : "");
   } else {
@@ -137,9 +135,9 @@ void PrintReport(const MethodReport& r, const std::vector<View>& views, std::siz
   if (!r.held_out_rms_px.empty()) std::printf("  leave-one-out: mean held-out RMS %.4f px\n", r.HeldOutMeanPx());
 }
 
-nlohmann::json ReportJson(const MethodReport& r, const std::vector<View>& views, std::size_t ground) {
+nlohmann::json ReportJson(const calib::MethodReport& r, const std::vector<calib::View>& views, std::size_t ground) {
   const Camera& c = r.cameras[ground];
-  nlohmann::json j = {{"method", MethodName(r.method)},
+  nlohmann::json j = {{"method", calib::MethodName(r.method)},
                       {"rms_px", r.overall.distorted_px.rms},
                       {"normalised_calibration_error", r.overall.normalised.mean},
                       {"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}};
@@ -208,26 +206,26 @@ int Run(const CalibrateOptions& o) {
   }
   if (o.images.empty() == o.points.empty())
     throw Error("give either --images (checkerboards), --points (point pairs) or --from-video (a walk)");
-  const Method method = o.method == "zhang" ? Method::kZhang : Method::kTsai;
-  if (o.willson && (method != Method::kTsai || o.points.empty()))
+  const calib::Method method = o.method == "zhang" ? calib::Method::kZhang : calib::Method::kTsai;
+  if (o.willson && (method != calib::Method::kTsai || o.points.empty()))
     throw Error("--willson applies to --points with --method tsai");
 
-  CalibrationSetup setup;
-  setup.tsai.objective = o.objective == "sensor" ? TsaiObjective::kUndistortedSensor : TsaiObjective::kImagePixels;
+  calib::CalibrationSetup setup;
+  setup.tsai.objective = o.objective == "sensor" ? calib::TsaiObjective::kUndistortedSensor : calib::TsaiObjective::kImagePixels;
   setup.willson = o.willson;
   setup.leave_one_out = o.leave_one_out;
-  std::vector<View> views;
+  std::vector<calib::View> views;
   std::size_t ground = 0;
   nlohmann::json json;
 
   if (!o.images.empty()) {
     if (o.board.empty() || !(o.square_mm > 0)) throw Error("--images needs --board WxH and --square MM");
     if (!o.image_size.empty()) throw Error("--image-size applies to --points (images carry their size)");
-    const BoardSize board = ParseBoardSize(o.board);
+    const calib::BoardSize board = calib::ParseBoardSize(o.board);
     const std::vector<std::string> images = ExpandImages(o.images);
     LogInfo("detecting " + o.board + " checkerboards in " + std::to_string(images.size()) + " images");
-    const BoardSet boards = DetectBoards(images, board, o.square_mm);
-    ground = GroundView(boards, o.ground);
+    const calib::BoardSet boards = calib::DetectBoards(images, board, o.square_mm);
+    ground = calib::GroundView(boards, o.ground);
     views = boards.views;
     setup.width = boards.width;
     setup.height = boards.height;
@@ -235,19 +233,19 @@ int Run(const CalibrateOptions& o) {
                 Fixed(o.square_mm, 3).c_str(), boards.views.size(), images.size(), boards.width, boards.height);
     nlohmann::json list = nlohmann::json::array();
     std::size_t rejected = 0;
-    for (const BoardDetection& d : boards.detections) {
+    for (const calib::BoardDetection& d : boards.detections) {
       list.push_back({{"path", d.path}, {"found", d.found}, {"reason", d.reason}});
       if (!d.found) ++rejected;
     }
     json["images"] = list;
     if (rejected) {
       std::printf("Rejected %zu image%s:\n", rejected, rejected == 1 ? "" : "s");
-      for (const BoardDetection& d : boards.detections)
+      for (const calib::BoardDetection& d : boards.detections)
         if (!d.found) std::printf("  %s: %s\n", d.path.c_str(), d.reason.c_str());
     }
   } else {
     if (!o.ground.empty()) throw Error("--ground applies to --images; the points' own frame is the world frame");
-    View v{std::filesystem::path(o.points).filename().string(), LoadPointPairs(o.points)};
+    calib::View v{std::filesystem::path(o.points).filename().string(), calib::LoadPointPairs(o.points)};
     if (!o.image_size.empty()) {
       const auto [w, h] = ParsePair(o.image_size, "--image-size", 'x');
       setup.width = static_cast<int>(w);
@@ -256,7 +254,7 @@ int Run(const CalibrateOptions& o) {
         throw Error("--image-size '" + o.image_size + "': expected positive whole numbers WxH");
     } else {
       double max_x = 0, max_y = 0;
-      for (const PointPair& p : v.points) {
+      for (const calib::PointPair& p : v.points) {
         max_x = std::max(max_x, p.image.x());
         max_y = std::max(max_y, p.image.y());
       }
@@ -266,13 +264,13 @@ int Run(const CalibrateOptions& o) {
               std::to_string(setup.height) + " from the points' extent");
     }
     std::printf("%s: %zu point pairs (%s)\n", o.points.c_str(), v.points.size(),
-                IsCoplanarZ0(v.points) ? "coplanar, z = 0" : "non-coplanar");
+                calib::IsCoplanarZ0(v.points) ? "coplanar, z = 0" : "non-coplanar");
     views.push_back(std::move(v));
   }
 
-  setup.sensor = o.sensor.empty() ? SensorFromImageSize(setup.width, setup.height)
-                                  : ParseSensor(o.sensor, setup.width, setup.height);
-  if (o.sensor.empty() && method == Method::kTsai)
+  setup.sensor = o.sensor.empty() ? calib::SensorFromImageSize(setup.width, setup.height)
+                                  : calib::ParseSensor(o.sensor, setup.width, setup.height);
+  if (o.sensor.empty() && method == calib::Method::kTsai)
     LogInfo("no --sensor: one sensor unit per pixel (f in pixels, kappa1 in 1/pixel^2)");
   if (!o.centre.empty()) {
     const auto [cx, cy] = ParsePair(o.centre, "--centre", ',');
@@ -280,22 +278,22 @@ int Run(const CalibrateOptions& o) {
     setup.sensor.cy = cy;
   }
 
-  std::vector<Method> methods = {method};
-  if (o.compare) methods.push_back(method == Method::kTsai ? Method::kZhang : Method::kTsai);
-  std::vector<MethodReport> reports;
-  for (Method m : methods) {
-    CalibrationSetup s = setup;
+  std::vector<calib::Method> methods = {method};
+  if (o.compare) methods.push_back(method == calib::Method::kTsai ? calib::Method::kZhang : calib::Method::kTsai);
+  std::vector<calib::MethodReport> reports;
+  for (calib::Method m : methods) {
+    calib::CalibrationSetup s = setup;
     if (m != method) s.willson = false;
-    if (o.leave_one_out) LogInfo(std::string("leave-one-out with ") + MethodName(m) + ": " +
+    if (o.leave_one_out) LogInfo(std::string("leave-one-out with ") + calib::MethodName(m) + ": " +
                                  std::to_string(views.size()) + " calibrations");
-    reports.push_back(Calibrate(m, views, s));
-    PrintReport(reports.back(), views, ground);
+    reports.push_back(calib::Calibrate(m, views, s));
+    PrintMethodReport(reports.back(), views, ground);
     json["methods"].push_back(ReportJson(reports.back(), views, ground));
   }
 
   const Camera& camera = reports.front().cameras[ground];
   SaveCamera(camera, o.out);
-  std::printf("\nWrote %s (%s, world frame from %s, reprojection RMS %.4f px)\n", o.out.c_str(), MethodName(method),
+  std::printf("\nWrote %s (%s, world frame from %s, reprojection RMS %.4f px)\n", o.out.c_str(), calib::MethodName(method),
               views[ground].name.c_str(), camera.reprojection_rms_px);
   if (!o.report.empty()) WriteJson(json, o.report);
   return 0;

@@ -41,7 +41,7 @@ struct SegmentArgs {
   double update_rate = 0, stature_mm = 0;
 };
 
-std::string FrameName(long frame) {
+std::string MaskPngName(long frame) {
   char name[32];
   std::snprintf(name, sizeof name, "%06ld.png", frame);
   return name;
@@ -49,7 +49,7 @@ std::string FrameName(long frame) {
 
 // A mask at its final name is complete (core/util/atomic_file.h).
 void WriteImage(const fs::path& dir, long frame, const cv::Mat& image) {
-  WriteImageAtomically((dir / FrameName(frame)).string(), image, {cv::IMWRITE_PNG_COMPRESSION, 1});
+  WriteImageAtomically((dir / MaskPngName(frame)).string(), image, {cv::IMWRITE_PNG_COMPRESSION, 1});
 }
 
 // Pixel scores of one method over the evaluated frames, cleaned and raw.
@@ -107,7 +107,7 @@ void WarmMog2(Mog2Baseline& mog2, const seg::BackgroundSource& source, const seg
 }
 
 cv::Mat ReadTruthMask(const fs::path& dir, long frame, cv::Size size) {
-  const fs::path path = dir / FrameName(frame);
+  const fs::path path = dir / MaskPngName(frame);
   if (!fs::exists(path)) throw Error(path.string() + ": truth mask for frame " + std::to_string(frame) + " not found");
   const cv::Mat mask = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
   if (mask.empty() || mask.size() != size)

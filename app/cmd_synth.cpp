@@ -109,7 +109,7 @@ std::string DescribeRanges(const std::vector<long>& frames) {
   return out;
 }
 
-std::string FrameName(long frame) {
+std::string FramePngName(long frame) {
   char name[32];
   std::snprintf(name, sizeof name, "%06ld.png", frame);
   return name;
@@ -543,8 +543,8 @@ int RunSynth(const SynthArgs& args) {
     }
     AddNoise(frame, args.noise, args.seed, index, noise);
     video.Write(frame);
-    if (!args.png_frames.empty()) WritePng(fs::path(args.png_frames) / FrameName(index), frame);
-    if (!args.masks.empty()) WritePng(fs::path(args.masks) / FrameName(index), visible);
+    if (!args.png_frames.empty()) WritePng(fs::path(args.png_frames) / FramePngName(index), frame);
+    if (!args.masks.empty()) WritePng(fs::path(args.masks) / FramePngName(index), visible);
 
     TrackRow row;
     row.frame = index;

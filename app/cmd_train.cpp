@@ -27,7 +27,7 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-void PrintReport(const ModelTrainReport& report, std::size_t clips) {
+void PrintTrainReport(const ModelTrainReport& report, std::size_t clips) {
   std::printf("%-11s %6s %5s %8s %11s %9s %14s\n", "node", "input", "dims", "energy", "components", "EM iters",
               "log-lik/frame");
   for (const NodeTrainReport& n : report.nodes) {
@@ -94,7 +94,7 @@ int RunTrain(TrainArgs& args) {
   const double train_seconds = SecondsSince(train_start);
   model.SetImportSettings(mocap.settings);
 
-  PrintReport(report, static_cast<std::size_t>(std::count_if(mocap.clips.begin(), mocap.clips.end(),
+  PrintTrainReport(report, static_cast<std::size_t>(std::count_if(mocap.clips.begin(), mocap.clips.end(),
                                                              [](const TrainingClip& c) { return c.trains_root; })));
   SaveModel(model, args.out);
   std::printf("model written to %s (training %.1f s, total %.1f s)\n", args.out.c_str(), train_seconds,

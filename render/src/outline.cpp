@@ -8,7 +8,7 @@
 namespace hdtrack::render {
 namespace {
 
-constexpr double kTwoPi = 2 * std::numbers::pi;
+constexpr double kFullTurn = 2 * std::numbers::pi;
 constexpr int kMinSamplesPerCircle = 8;
 constexpr int kMaxSamplesPerCircle = 256;
 
@@ -98,21 +98,21 @@ void OutlineProjector::AddCone(const Cone& cone, Outlines& out) const {
     const bool lateral_front = C > 0;
     const bool rim0 = lateral_front != cap0_front, rim1 = lateral_front != cap1_front;
     const bool use0 = rim0 != rim1 ? rim0 : r0 / c0.z() >= r1 / c1.z();
-    if (use0) AddArc(c0, u, v, r0, 0, kTwoPi, n0, out);
-    else AddArc(c1, u, v, r1, 0, kTwoPi, n1, out);
+    if (use0) AddArc(c0, u, v, r0, 0, kFullTurn, n0, out);
+    else AddArc(c1, u, v, r1, 0, kFullTurn, n1, out);
     out.points.pop_back();  // the closing point repeats the first
     return;
   }
   // Generators at phi -+ alpha: f > 0 on (phi - alpha, phi + alpha), f < 0 on the rest.
   const double phi = std::atan2(B, A), alpha = std::acos(C / R);
   const double start0 = cap0_front ? phi - alpha : phi + alpha;
-  const double extent0 = cap0_front ? 2 * alpha : kTwoPi - 2 * alpha;
+  const double extent0 = cap0_front ? 2 * alpha : kFullTurn - 2 * alpha;
   const double end0 = start0 + extent0;
   // Rim 1 continues from the generator at end0: over the complementary arc when exactly
   // one cap faces the eye, back over the same arc when both face away.
-  const double extent1 = cap0_front != cap1_front ? kTwoPi - extent0 : -extent0;
+  const double extent1 = cap0_front != cap1_front ? kFullTurn - extent0 : -extent0;
   auto segments = [](double extent, int per_circle) {
-    return std::max(1, static_cast<int>(std::ceil(std::abs(extent) / kTwoPi * per_circle)));
+    return std::max(1, static_cast<int>(std::ceil(std::abs(extent) / kFullTurn * per_circle)));
   };
   const Eigen::Vector3d e_end(std::cos(end0) * u + std::sin(end0) * v);
   const Eigen::Vector3d e_start(std::cos(start0) * u + std::sin(start0) * v);
@@ -134,7 +134,7 @@ void OutlineProjector::AddSphere(const Sphere& sphere, Outlines& out) const {
   const Eigen::Vector3d w = c / d;
   const Eigen::Vector3d u = w.unitOrthogonal(), v = w.cross(u);
   out.starts.push_back(static_cast<int>(out.points.size()));
-  AddArc(centre, u, v, radius, 0, kTwoPi, SamplesPerCircle(radius, centre.z()), out);
+  AddArc(centre, u, v, radius, 0, kFullTurn, SamplesPerCircle(radius, centre.z()), out);
   out.points.pop_back();
 }
 

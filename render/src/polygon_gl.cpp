@@ -12,7 +12,7 @@ namespace {
 // power of two: x_ndc = x / extent and x_window = x_ndc * extent + corner are then
 // exact in float for coordinates on llvmpipe's 1/256-pixel grid, so a body rasterises
 // identically in every tile (the scissor box keeps it inside its tile).
-constexpr const char* kVertexShader = R"(#version 330 core
+constexpr const char* kPolygonVertexShader = R"(#version 330 core
 layout(location = 0) in vec2 position;
 layout(location = 1) in float value;
 uniform float inverse_extent;
@@ -25,7 +25,7 @@ void main() {
 
 // Vertices are snapped to the rasteriser's 1/256-pixel grid on the CPU (see above).
 float Snap(float x) { return std::nearbyint(x * 256.0f) * (1.0f / 256.0f); }
-constexpr const char* kFragmentShader = R"(#version 330 core
+constexpr const char* kPolygonFragmentShader = R"(#version 330 core
 flat in float pixel_value;
 out float coverage;
 void main() { coverage = pixel_value; }
@@ -36,7 +36,7 @@ void main() { coverage = pixel_value; }
 PolygonRendererGl::PolygonRendererGl(int tile_width, int tile_height, int tiles_x, int tiles_y)
     : tile_width_(tile_width), tile_height_(tile_height), tiles_x_(tiles_x), tiles_y_(tiles_y) {
   fb_.Create(tile_width * tiles_x, tile_height * tiles_y, GL_R8, /*with_depth=*/false);
-  program_ = gl::BuildProgram(kVertexShader, kFragmentShader);
+  program_ = gl::BuildProgram(kPolygonVertexShader, kPolygonFragmentShader);
   extent_location_ = glGetUniformLocation(program_, "inverse_extent");
   while (extent_ < std::max(tile_width, tile_height)) extent_ *= 2;
   glGenVertexArrays(1, &vao_);

@@ -16,7 +16,7 @@ namespace {
 // Camera-frame position -> clip coordinates for a canvas whose window coordinates are
 // x = ax X/Z + bx, y = ay Y/Z + by (y down, as in outline.h), depth from a standard
 // perspective z so that depth interpolates linearly on screen.
-constexpr const char* kVertexShader = R"(#version 330 core
+constexpr const char* kShadedVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
 layout(location = 2) in vec3 local;
@@ -132,8 +132,8 @@ struct ShadedRenderer::Impl {
     SetUpCanvas();
     colour_fb.Create(canvas_width * canvas_ss, canvas_height * canvas_ss, GL_RGBA8, /*with_depth=*/true);
     if (options.shadow) shadow_fb.Create(canvas_width * canvas_ss, canvas_height * canvas_ss, GL_R8, false);
-    shaded_program = gl::BuildProgram(kVertexShader, kShadedFragmentShader);
-    shadow_program = gl::BuildProgram(kVertexShader, kShadowFragmentShader);
+    shaded_program = gl::BuildProgram(kShadedVertexShader, kShadedFragmentShader);
+    shadow_program = gl::BuildProgram(kShadedVertexShader, kShadowFragmentShader);
     glGenVertexArrays(1, &vao);
     glBindVertexArray(vao);
     glGenBuffers(1, &vbo);

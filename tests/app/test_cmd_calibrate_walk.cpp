@@ -12,11 +12,6 @@
 namespace hdtrack {
 namespace {
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 struct Filmed {
   Camera truth, estimate;
   std::string log;
@@ -29,13 +24,13 @@ Filmed FilmAndCalibrate(const test::TempDir& dir, const std::string& view, const
                             (dir / "truth.csv") + "' --view " + view +
                             " --size 320x240 --frames 60 --noise 2 --stature-mm 1750 " + camera_options +
                             " --camera-out '" + (dir / "true.yml") + "'";
-  EXPECT_EQ(test::RunHdtrack(synth, dir / "synth.txt"), 0) << ReadText(dir / "synth.txt");
+  EXPECT_EQ(test::RunHdtrack(synth, dir / "synth.txt"), 0) << test::ReadFile(dir / "synth.txt");
   Filmed f;
   f.truth = LoadCamera(dir / "true.yml");
   const int rc = test::RunHdtrack("calibrate --from-video '" + (dir / "walk.avi") + "' --stature-mm 1750 " +
                                       calibrate_options + " --out '" + (dir / "walk.yml") + "'",
                                   dir / "calibrate.txt");
-  f.log = ReadText(dir / "calibrate.txt");
+  f.log = test::ReadFile(dir / "calibrate.txt");
   EXPECT_EQ(rc, 0) << f.log;
   if (rc == 0) f.estimate = LoadCamera(dir / "walk.yml");
   return f;
@@ -82,7 +77,7 @@ TEST(CalibrateFromVideo, VideoWithoutAPersonIsAnErrorNamingIt) {
                                       (dir / "c.yml") + "'",
                                   dir / "log.txt");
   EXPECT_NE(rc, 0);
-  const std::string log = ReadText(dir / "log.txt");
+  const std::string log = test::ReadFile(dir / "log.txt");
   EXPECT_NE(log.find("walk.avi"), std::string::npos) << log;
   EXPECT_NE(log.find("usable frames"), std::string::npos) << log;
 }

@@ -21,13 +21,6 @@ std::vector<TrackRow> WalkRows(int frames) {
   return rows;
 }
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 TEST(EvalCommand, PrintsFiguresAsTextAndJsonAndWritesAPlot) {
   test::TempDir dir;
   const auto truth = WalkRows(30);
@@ -41,8 +34,8 @@ TEST(EvalCommand, PrintsFiguresAsTextAndJsonAndWritesAPlot) {
   }
   const std::string args = "eval --truth " + (dir / "truth.csv") + " --estimate " + (dir / "track.csv");
   ASSERT_EQ(test::RunHdtrack(args + " --parallel side --plot " + (dir / "error.png"), dir / "text.log"), 0)
-      << ReadAll(dir / "text.log");
-  const std::string text = ReadAll(dir / "text.log");
+      << test::ReadFile(dir / "text.log");
+  const std::string text = test::ReadFile(dir / "text.log");
   EXPECT_NE(text.find("29 of 30 = 96.7 %"), std::string::npos) << text;
   EXPECT_NE(text.find("absolute                 25.0"), std::string::npos) << text;
   EXPECT_NE(text.find("% of figure height"), std::string::npos) << text;
@@ -51,7 +44,7 @@ TEST(EvalCommand, PrintsFiguresAsTextAndJsonAndWritesAPlot) {
   EXPECT_EQ(plot.cols, 1000);
 
   ASSERT_EQ(test::RunHdtrack(args + " --json", dir / "json.log"), 0);
-  const auto json = nlohmann::json::parse(ReadAll(dir / "json.log"));
+  const auto json = nlohmann::json::parse(test::ReadFile(dir / "json.log"));
   EXPECT_NEAR(json["mpjpe_mm"]["mean"].get<double>(), 25.0, 1e-3);
   EXPECT_NEAR(json["mpjpe_pelvis_aligned_mm"]["mean"].get<double>(), 0.0, 1e-3);
   EXPECT_EQ(json["frames"]["tracked"].get<int>(), 29);
@@ -78,11 +71,11 @@ TEST(EvalCommand, MarksTheFramesWithTheLegsSwapped) {
     writer.Close();
   }
   const std::string args = "eval --truth " + (dir / "truth.csv") + " --estimate " + (dir / "track.csv");
-  ASSERT_EQ(test::RunHdtrack(args + " --per-frame", dir / "text.log"), 0) << ReadAll(dir / "text.log");
-  const std::string text = ReadAll(dir / "text.log");
+  ASSERT_EQ(test::RunHdtrack(args + " --per-frame", dir / "text.log"), 0) << test::ReadFile(dir / "text.log");
+  const std::string text = test::ReadFile(dir / "text.log");
   EXPECT_NE(text.find("legs swapped (left and right the wrong way round): 4 of 20 frames"), std::string::npos) << text;
   ASSERT_EQ(test::RunHdtrack(args + " --json", dir / "json.log"), 0);
-  const auto json = nlohmann::json::parse(ReadAll(dir / "json.log"));
+  const auto json = nlohmann::json::parse(test::ReadFile(dir / "json.log"));
   ASSERT_EQ(json["per_frame"].size(), 20u);
   for (int f = 0; f < 20; ++f)
     EXPECT_EQ(json["per_frame"][f]["legs_swapped"].get<bool>(), f >= 5 && f < 9) << "frame " << f;
@@ -98,7 +91,7 @@ TEST(EvalCommand, BadTruthFileIsAnErrorNamingFileAndLine) {
   EXPECT_EQ(test::RunHdtrack("eval --truth " + (dir / "truth.csv") + " --estimate " + (dir / "track.csv"),
                              dir / "log"),
             1);
-  EXPECT_NE(ReadAll(dir / "log").find("truth.csv:2:"), std::string::npos) << ReadAll(dir / "log");
+  EXPECT_NE(test::ReadFile(dir / "log").find("truth.csv:2:"), std::string::npos) << test::ReadFile(dir / "log");
 }
 
 }  // namespace

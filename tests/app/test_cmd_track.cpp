@@ -25,13 +25,6 @@
 namespace hdtrack {
 namespace {
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // A model of procedural walkers saved to `path`.
 void SaveProceduralModel(const std::string& path) {
   std::vector<TrainingClip> clips;
@@ -82,7 +75,7 @@ class TrackCommand : public ::testing::Test {
 TEST_F(TrackCommand, LandmarkModeTracksAndEvalReportsTheError) {
   const std::string out = dir_ / "track.csv";
   ASSERT_EQ(test::RunHdtrack(LandmarkArgs(out) + " --bvh " + (dir_ / "track.bvh"), dir_ / "log"), 0)
-      << ReadAll(dir_ / "log");
+      << test::ReadFile(dir_ / "log");
   const auto rows = ReadTrackCsv(out);
   ASSERT_EQ(rows.size(), walk_.size());
   for (const TrackRow& row : rows) EXPECT_EQ(row.status, TrackStatus::Ok) << row.frame;
@@ -94,7 +87,7 @@ TEST_F(TrackCommand, LandmarkModeTracksAndEvalReportsTheError) {
                                  " --parallel side --figure-px 160 --json",
                              dir_ / "eval.json"),
             0);
-  const std::string json = ReadAll(dir_ / "eval.json");
+  const std::string json = test::ReadFile(dir_ / "eval.json");
   const auto at = json.find("\"percent_of_figure_height\"");
   ASSERT_NE(at, std::string::npos) << json;
   const double percent = std::stod(json.substr(json.find(':', at) + 1));
@@ -105,8 +98,8 @@ TEST_F(TrackCommand, SameSeedGivesAnIdenticalCsv) {
   ASSERT_EQ(test::RunHdtrack(LandmarkArgs(dir_ / "a.csv", 60) + " --seed 3"), 0);
   ASSERT_EQ(test::RunHdtrack(LandmarkArgs(dir_ / "b.csv", 60) + " --seed 3"), 0);
   ASSERT_EQ(test::RunHdtrack(LandmarkArgs(dir_ / "c.csv", 60) + " --seed 4"), 0);
-  EXPECT_EQ(ReadAll(dir_ / "a.csv"), ReadAll(dir_ / "b.csv"));
-  EXPECT_NE(ReadAll(dir_ / "a.csv"), ReadAll(dir_ / "c.csv"));
+  EXPECT_EQ(test::ReadFile(dir_ / "a.csv"), test::ReadFile(dir_ / "b.csv"));
+  EXPECT_NE(test::ReadFile(dir_ / "a.csv"), test::ReadFile(dir_ / "c.csv"));
 }
 
 TEST_F(TrackCommand, SigintMidwayKeepsAParseableRowForEveryFinishedFrame) {
@@ -131,9 +124,9 @@ TEST_F(TrackCommand, SigintMidwayKeepsAParseableRowForEveryFinishedFrame) {
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status)) << ReadAll(dir_ / "log");
-  EXPECT_EQ(WEXITSTATUS(status), 130) << ReadAll(dir_ / "log");
-  EXPECT_NE(ReadAll(dir_ / "log").find("interrupted"), std::string::npos) << ReadAll(dir_ / "log");
+  ASSERT_TRUE(WIFEXITED(status)) << test::ReadFile(dir_ / "log");
+  EXPECT_EQ(WEXITSTATUS(status), 130) << test::ReadFile(dir_ / "log");
+  EXPECT_NE(test::ReadFile(dir_ / "log").find("interrupted"), std::string::npos) << test::ReadFile(dir_ / "log");
   // Every finished frame, in order, under the final name.
   const auto rows = ReadTrackCsv(out);
   ASSERT_GT(rows.size(), 10u);
@@ -150,13 +143,13 @@ TEST_F(TrackCommand, BadInputIsAnErrorNamingTheProblem) {
                                  " --parallel side --out " + (dir_ / "x.csv"),
                              dir_ / "log"),
             1);
-  EXPECT_NE(ReadAll(dir_ / "log").find("--px-per-mm"), std::string::npos) << ReadAll(dir_ / "log");
+  EXPECT_NE(test::ReadFile(dir_ / "log").find("--px-per-mm"), std::string::npos) << test::ReadFile(dir_ / "log");
   std::ofstream(dir_ / "bad.hdm") << "not a model";
   EXPECT_EQ(test::RunHdtrack("track --model " + (dir_ / "bad.hdm") + " --landmarks " + (dir_ / "lm.csv") +
                                  " --parallel side --px-per-mm 0.1 --out " + (dir_ / "x.csv"),
                              dir_ / "log"),
             1);
-  EXPECT_NE(ReadAll(dir_ / "log").find("bad.hdm"), std::string::npos) << ReadAll(dir_ / "log");
+  EXPECT_NE(test::ReadFile(dir_ / "log").find("bad.hdm"), std::string::npos) << test::ReadFile(dir_ / "log");
 }
 
 // The gait-lab files beside the track: the TRC's markers are the track's joints (m, Y
@@ -169,7 +162,7 @@ TEST_F(TrackCommand, WritesTheTrcAndTheJointAnglesOfTheTrack) {
                                  " --angles-plot " + (dir_ / "angles.png"),
                              dir_ / "log"),
             0)
-      << ReadAll(dir_ / "log");
+      << test::ReadFile(dir_ / "log");
   const auto rows = ReadTrackCsv(out);
   const TrcFile trc = ReadTrc(trc_path);
   EXPECT_EQ(trc.units, "m");
@@ -192,7 +185,7 @@ TEST_F(TrackCommand, WritesTheTrcAndTheJointAnglesOfTheTrack) {
   ASSERT_EQ(test::RunHdtrack("eval --truth " + (dir_ / "truth.csv") + " --estimate " + out + " --json",
                              dir_ / "eval.json"),
             0);
-  const auto json = nlohmann::json::parse(ReadAll(dir_ / "eval.json"));
+  const auto json = nlohmann::json::parse(test::ReadFile(dir_ / "eval.json"));
   const auto& errors = json.at("gait_angles_mean_abs_error_deg");
   EXPECT_EQ(errors.at("frames").get<long>(), static_cast<long>(rows.size()));
   const auto truth = ReadTrackCsv(dir_ / "truth.csv");

@@ -25,13 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 class TrackVideo : public ::testing::Test {
  protected:
   static constexpr const char* kDataset2 = "mocap/bandai-namco/dataset-2";
@@ -45,7 +38,7 @@ class TrackVideo : public ::testing::Test {
     for (const char* style : {"normal", "active", "feminine", "masculine", "youthful"})
       for (const char* take : {"001", "002"})
         train += " " + (data / kDataset2 / ("dataset-2_walk_" + std::string(style) + "_" + take + ".bvh")).string();
-    ASSERT_EQ(test::RunHdtrack(train, *dir_ / "train.log"), 0) << ReadAll(*dir_ / "train.log");
+    ASSERT_EQ(test::RunHdtrack(train, *dir_ / "train.log"), 0) << test::ReadFile(*dir_ / "train.log");
     // 45 degrees between side and front, 2 s of the walk: the figure about 290 px tall.
     ASSERT_EQ(test::RunHdtrack("-q synth --mocap " + (data / kHeldOut).string() +
                                    " --view oblique:45 --size 640x480 --skip-frames 30 --frames 60 --noise 2 --clothes parts --out " +
@@ -53,7 +46,7 @@ class TrackVideo : public ::testing::Test {
                                    (*dir_ / "camera.yml") + " --background-out " + (*dir_ / "background.png"),
                                *dir_ / "synth.log"),
               0)
-        << ReadAll(*dir_ / "synth.log");
+        << test::ReadFile(*dir_ / "synth.log");
   }
   static void TearDownTestSuite() {
     delete dir_;
@@ -87,12 +80,12 @@ std::vector<TrackRow> MeanPoseTrack(const HierarchicalModel& model, std::vector<
 
 // The track's record beside the CSV (track.csv -> track.json).
 nlohmann::json TrackInfo(const std::string& csv) {
-  return nlohmann::json::parse(ReadAll(fs::path(csv).replace_extension(".json").string()));
+  return nlohmann::json::parse(test::ReadFile(fs::path(csv).replace_extension(".json").string()));
 }
 
 TEST_F(TrackVideo, HeldOutWalkBelowTheBoundWhichTheMeanPoseMisses) {
   const std::string out = *dir_ / "track.csv";
-  ASSERT_EQ(test::RunHdtrack(TrackArgs(*dir_ / "video.mp4", out), *dir_ / "track.log"), 0) << ReadAll(*dir_ / "track.log");
+  ASSERT_EQ(test::RunHdtrack(TrackArgs(*dir_ / "video.mp4", out), *dir_ / "track.log"), 0) << test::ReadFile(*dir_ / "track.log");
   const std::vector<TrackRow> truth = ReadTrackCsv(*dir_ / "truth.csv"), estimate = ReadTrackCsv(out);
   ASSERT_EQ(estimate.size(), truth.size());
   const Evaluation tracked = Evaluate(truth, estimate, nullptr);
@@ -117,7 +110,7 @@ TEST_F(TrackVideo, HeldOutWalkBelowTheBoundWhichTheMeanPoseMisses) {
 // the side, where the heading from the motion is 180 degrees off: the facing test turns the
 // figure round early and the tracked heading stays the person's.
 TEST_F(TrackVideo, ABackwardWalkIsTrackedFacingTheWayThePersonFaces) {
-  const std::string text = ReadAll((test::SharedData() / kHeldOut).string());
+  const std::string text = test::ReadFile((test::SharedData() / kHeldOut).string());
   const auto frame_time = text.find("Frame Time:");
   ASSERT_NE(frame_time, std::string::npos);
   const auto motion_start = text.find('\n', frame_time) + 1;
@@ -137,13 +130,13 @@ TEST_F(TrackVideo, ABackwardWalkIsTrackedFacingTheWayThePersonFaces) {
                                  (*dir_ / "backward.yml") + " --background-out " + background,
                              *dir_ / "backward-synth.log"),
             0)
-      << ReadAll(*dir_ / "backward-synth.log");
+      << test::ReadFile(*dir_ / "backward-synth.log");
   const std::string out = *dir_ / "backward.csv", log = *dir_ / "backward.log";
   ASSERT_EQ(test::RunHdtrack("track --video " + video + " --camera " + (*dir_ / "backward.yml") + " --model " +
                                  (*dir_ / "model.hdm") + " --background " + background + " --out " + out,
                              log),
             0)
-      << ReadAll(log);
+      << test::ReadFile(log);
   const std::vector<TrackRow> truth = ReadTrackCsv(*dir_ / "backward-truth.csv"), estimate = ReadTrackCsv(out);
   ASSERT_EQ(estimate.size(), truth.size());
   // The truth faces against its motion (a check of the test's own walk).
@@ -163,7 +156,7 @@ TEST_F(TrackVideo, ABackwardWalkIsTrackedFacingTheWayThePersonFaces) {
   EXPECT_GE(compared, 40);
   EXPECT_GE(facing_right, compared - 2);
   EXPECT_GE(backwards, 40);
-  EXPECT_NE(ReadAll(log).find("walks backwards"), std::string::npos) << ReadAll(log);
+  EXPECT_NE(test::ReadFile(log).find("walks backwards"), std::string::npos) << test::ReadFile(log);
 }
 
 TEST_F(TrackVideo, SameSeedGivesAnIdenticalCsv) {
@@ -171,7 +164,7 @@ TEST_F(TrackVideo, SameSeedGivesAnIdenticalCsv) {
   ASSERT_EQ(test::RunHdtrack(TrackArgs(*dir_ / "video.mp4", *dir_ / "a.csv") + args), 0);
   ASSERT_EQ(test::RunHdtrack(TrackArgs(*dir_ / "video.mp4", *dir_ / "b.csv") + args), 0);
   ASSERT_EQ(ReadTrackCsv(*dir_ / "a.csv").size(), 12u);
-  EXPECT_EQ(ReadAll(*dir_ / "a.csv"), ReadAll(*dir_ / "b.csv"));
+  EXPECT_EQ(test::ReadFile(*dir_ / "a.csv"), test::ReadFile(*dir_ / "b.csv"));
 }
 
 TEST_F(TrackVideo, TwentyEmptyFramesAreNoPersonRowsThenTrackingResumes) {
@@ -191,7 +184,7 @@ TEST_F(TrackVideo, TwentyEmptyFramesAreNoPersonRowsThenTrackingResumes) {
     out.Close();
   }
   const std::string out = *dir_ / "gap.csv";
-  ASSERT_EQ(test::RunHdtrack(TrackArgs(gap_video, out), *dir_ / "gap.log"), 0) << ReadAll(*dir_ / "gap.log");
+  ASSERT_EQ(test::RunHdtrack(TrackArgs(gap_video, out), *dir_ / "gap.log"), 0) << test::ReadFile(*dir_ / "gap.log");
   const std::vector<TrackRow> rows = ReadTrackCsv(out);
   ASSERT_EQ(rows.size(), 65u);
   for (int f = 0; f < 15; ++f) EXPECT_EQ(rows[f].status, TrackStatus::Ok) << "frame " << f;
@@ -231,7 +224,7 @@ TEST_F(TrackVideo, AWalkerWhoEntersLateHasTheStatureEstimated) {
     out.Close();
   }
   const std::string out = *dir_ / "late.csv";
-  ASSERT_EQ(test::RunHdtrack(TrackArgs(late_video, out), *dir_ / "late.log"), 0) << ReadAll(*dir_ / "late.log");
+  ASSERT_EQ(test::RunHdtrack(TrackArgs(late_video, out), *dir_ / "late.log"), 0) << test::ReadFile(*dir_ / "late.log");
   const std::vector<TrackRow> rows = ReadTrackCsv(out);
   ASSERT_EQ(rows.size(), 75u);
   for (int f = 45; f < 75; ++f) EXPECT_EQ(rows[f].status, TrackStatus::Ok) << "frame " << f;
@@ -266,8 +259,8 @@ TEST_F(TrackVideo, WithoutAFrameShowingTheWholePersonTheStatureFallsBack) {
   const std::string out = *dir_ / "cut.csv", log = *dir_ / "cut.log";
   const std::string args = "-q track --video " + cut_video + " --camera " + (*dir_ / "camera.yml") + " --model " +
                            (*dir_ / "model.hdm") + " --background " + cut_background + " --out " + out;
-  ASSERT_EQ(test::RunHdtrack(args, log), 0) << ReadAll(log);
-  EXPECT_NE(ReadAll(log).find("cannot estimate the stature"), std::string::npos) << ReadAll(log);
+  ASSERT_EQ(test::RunHdtrack(args, log), 0) << test::ReadFile(log);
+  EXPECT_NE(test::ReadFile(log).find("cannot estimate the stature"), std::string::npos) << test::ReadFile(log);
   EXPECT_EQ(ReadTrackCsv(out).size(), 20u);
   const nlohmann::json info = TrackInfo(out);
   EXPECT_EQ(info.at("stature_source"), "fallback");
@@ -292,12 +285,12 @@ TEST_F(TrackVideo, FromTheSideTheColourLayoutTellsWhichLegIsNearer) {
                                  side + ".png",
                              side + "-synth.log"),
             0)
-      << ReadAll(side + "-synth.log");
+      << test::ReadFile(side + "-synth.log");
   auto track = [&](const std::string& extra) {
     const std::string out = side + "-track.csv";
     const std::string args = "-q track --video " + side + ".mp4 --camera " + side + ".yml --model " +
                              (*dir_ / "model.hdm") + " --background " + side + ".png --out " + out + " " + extra;
-    EXPECT_EQ(test::RunHdtrack(args, side + "-track.log"), 0) << ReadAll(side + "-track.log");
+    EXPECT_EQ(test::RunHdtrack(args, side + "-track.log"), 0) << test::ReadFile(side + "-track.log");
     return Evaluate(ReadTrackCsv(side + "-truth.csv"), ReadTrackCsv(out), nullptr).mpjpe_aligned_mm.mean;
   };
   const double binary = track("--colour-weight 0"), coloured = track("");

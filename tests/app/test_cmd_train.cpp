@@ -13,13 +13,6 @@ namespace {
 
 const char* kWalks = "mocap/bandai-namco/dataset-2";
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string Walk(const std::string& name) { return (test::SharedData() / kWalks / name).string(); }
 
 // Three walks, small mixtures: quick, yet every stage of training runs.
@@ -35,8 +28,8 @@ TEST(TrainCommand, WritesAModelThatLoads) {
   const std::string log = dir / "train.log";
   ASSERT_EQ(test::RunHdtrack("train --mocap " + ThreeWalks() + " --clusters 12 --em-iters 40 --hmm-iters 8 --seed 3 "
                              "--out " + model_path, log), 0)
-      << ReadText(log);
-  const std::string text = ReadText(log);
+      << test::ReadFile(log);
+  const std::string text = test::ReadFile(log);
   for (const char* node : {"root", "left_leg", "right_leg", "left_arm", "right_arm", "torso_head"})
     EXPECT_NE(text.find(std::string("\n") + node + " "), std::string::npos) << node << "\n" << text;
   EXPECT_NE(text.find("Baum-Welch log-likelihood per iteration"), std::string::npos) << text;
@@ -62,8 +55,8 @@ TEST(TrainCommand, WritesAModelThatLoads) {
   const std::string eval_log = dir / "eval.json";
   ASSERT_EQ(test::RunHdtrack("model-eval --json --model " + model_path + " --mocap " +
                              Walk("dataset-2_walk_masculine_004.bvh"), eval_log), 0)
-      << ReadText(eval_log);
-  const nlohmann::json eval = nlohmann::json::parse(ReadText(eval_log));
+      << test::ReadFile(eval_log);
+  const nlohmann::json eval = nlohmann::json::parse(test::ReadFile(eval_log));
   EXPECT_GT(eval["frames"].get<int>(), 100);
   const double root_only = eval["mean_joint_error_mm"]["root_only"].get<double>();
   const double hierarchy = eval["mean_joint_error_mm"]["hierarchy"].get<double>();
@@ -81,9 +74,9 @@ TEST(TrainCommand, MirroredAndVariedCopiesAreTrainedOnAndRecorded) {
                                  " --mirror --augment 2 --clusters 8 --em-iters 20 --hmm-iters 4 --out " + model_path,
                              log),
             0)
-      << ReadText(log);
+      << test::ReadFile(log);
   // The HMM learns from the walk and its mirror image; the part nodes from all six.
-  EXPECT_NE(ReadText(log).find("root HMM: 8 states, 2 sequences"), std::string::npos) << ReadText(log);
+  EXPECT_NE(test::ReadFile(log).find("root HMM: 8 states, 2 sequences"), std::string::npos) << test::ReadFile(log);
   const HierarchicalModel model = LoadModel(model_path);
   std::vector<std::string> sources;
   for (const auto& source : model.Provenance().sources) sources.push_back(source.file);
@@ -108,7 +101,7 @@ TEST(TrainCommand, TrainsATwoDimensionalFrontViewModel) {
                              Walk("dataset-2_walk_normal_002.bvh") +
                              " --dims 2 --view front --clusters 8 --em-iters 30 --hmm-iters 5 --out " + (dir / "f.hdm"),
                              log), 0)
-      << ReadText(log);
+      << test::ReadFile(log);
   const HierarchicalModel model = LoadModel(dir / "f.hdm");
   EXPECT_EQ(model.View(), ModelView::Front);
   EXPECT_EQ(model.Root().VectorSize(), 36);
@@ -120,17 +113,17 @@ TEST(TrainCommand, MissingOrMalformedInputIsAnErrorNamingTheFile) {
   const std::string missing = dir / "no-such-walk.bvh";
   const std::string log = dir / "missing.log";
   EXPECT_NE(test::RunHdtrack("train --mocap " + missing + " --out " + (dir / "m.hdm"), log), 0);
-  EXPECT_NE(ReadText(log).find(missing), std::string::npos) << ReadText(log);
+  EXPECT_NE(test::ReadFile(log).find(missing), std::string::npos) << test::ReadFile(log);
   EXPECT_FALSE(std::filesystem::exists(dir / "m.hdm"));
 
   const std::string bad = dir / "broken.bvh";
   std::ofstream(bad) << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 zero\n";
   EXPECT_NE(test::RunHdtrack("train --mocap " + bad + " --out " + (dir / "m.hdm"), log), 0);
-  EXPECT_NE(ReadText(log).find(bad), std::string::npos) << ReadText(log);
+  EXPECT_NE(test::ReadFile(log).find(bad), std::string::npos) << test::ReadFile(log);
   EXPECT_FALSE(std::filesystem::exists(dir / "m.hdm"));
 
   EXPECT_NE(test::RunHdtrack("model-eval --model " + (dir / "absent.hdm") + " --mocap " + bad, log), 0);
-  EXPECT_NE(ReadText(log).find("absent.hdm: no such model file"), std::string::npos) << ReadText(log);
+  EXPECT_NE(test::ReadFile(log).find("absent.hdm: no such model file"), std::string::npos) << test::ReadFile(log);
 }
 
 }  // namespace

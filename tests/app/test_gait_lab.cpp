@@ -21,7 +21,7 @@
 namespace hdtrack {
 namespace {
 
-constexpr double kDeg = 180 / M_PI;
+constexpr double kDegPerRad = 180 / M_PI;
 
 std::vector<std::string> Lines(const std::string& path) {
   std::ifstream in(path);
@@ -140,16 +140,16 @@ struct ExpectedAngles {
   GaitAngles deg;
 };
 ExpectedAngles ExpectedWalkAngles(const GaitParams& g, double t) {
-  const double lean = std::atan2(0.32 * std::sin(g.torso_lean_deg / kDeg), 0.32 * std::cos(g.torso_lean_deg / kDeg) + 0.02);
+  const double lean = std::atan2(0.32 * std::sin(g.torso_lean_deg / kDegPerRad), 0.32 * std::cos(g.torso_lean_deg / kDegPerRad) + 0.02);
   const double foot_rest = std::atan2(-0.039, 0.13);
   ExpectedAngles e;
-  e.deg[static_cast<int>(GaitAngle::TrunkLean)] = lean * kDeg;
+  e.deg[static_cast<int>(GaitAngle::TrunkLean)] = lean * kDegPerRad;
   for (bool left : {true, false}) {
     const WalkLegAngles a = WalkLegAnglesAt(g, t, left);
     const int first = static_cast<int>(left ? GaitAngle::LHipFlexion : GaitAngle::RHipFlexion);
-    e.deg[first] = (a.hip + lean) * kDeg;
-    e.deg[first + 1] = a.knee * kDeg;
-    e.deg[first + 2] = (foot_rest + a.foot - (a.hip - a.knee)) * kDeg;
+    e.deg[first] = (a.hip + lean) * kDegPerRad;
+    e.deg[first + 1] = a.knee * kDegPerRad;
+    e.deg[first + 2] = (foot_rest + a.foot - (a.hip - a.knee)) * kDegPerRad;
   }
   return e;
 }
@@ -180,7 +180,7 @@ TEST(GaitAngles, SignsFollowTheHeaderDefinitions) {
   p.col(J(Joint::Neck)) = Eigen::Vector3d(0, 0, 1400);
   for (int side : {0, 1}) {
     const int hip = side ? J(Joint::RHip) : J(Joint::LHip);
-    p.col(hip + 1) = p.col(hip) + 400 * Eigen::Vector3d(std::sin(30 / kDeg), 0, -std::cos(30 / kDeg));
+    p.col(hip + 1) = p.col(hip) + 400 * Eigen::Vector3d(std::sin(30 / kDegPerRad), 0, -std::cos(30 / kDegPerRad));
     p.col(hip + 2) = p.col(hip + 1) + Eigen::Vector3d(0, 0, -400);
     p.col(hip + 3) = p.col(hip + 2) + Eigen::Vector3d(150, 0, 0);
   }
@@ -190,9 +190,9 @@ TEST(GaitAngles, SignsFollowTheHeaderDefinitions) {
   EXPECT_NEAR(a[static_cast<int>(GaitAngle::LAnkleDorsiflexion)], 0, 1e-9);
   EXPECT_NEAR(a[static_cast<int>(GaitAngle::TrunkLean)], 0, 1e-9);
   // Lean the trunk forward 10 degrees: +10 lean, and the hip flexion grows by as much.
-  p.col(J(Joint::Neck)) = p.col(J(Joint::Pelvis)) + 500 * Eigen::Vector3d(std::sin(10 / kDeg), 0, std::cos(10 / kDeg));
+  p.col(J(Joint::Neck)) = p.col(J(Joint::Pelvis)) + 500 * Eigen::Vector3d(std::sin(10 / kDegPerRad), 0, std::cos(10 / kDegPerRad));
   // Toes up 20 degrees: dorsiflexion +20.
-  p.col(J(Joint::LToe)) = p.col(J(Joint::LAnkle)) + 150 * Eigen::Vector3d(std::cos(20 / kDeg), 0, std::sin(20 / kDeg));
+  p.col(J(Joint::LToe)) = p.col(J(Joint::LAnkle)) + 150 * Eigen::Vector3d(std::cos(20 / kDegPerRad), 0, std::sin(20 / kDegPerRad));
   a = ComputeGaitAngles(p);
   EXPECT_NEAR(a[static_cast<int>(GaitAngle::TrunkLean)], 10, 1e-9);
   EXPECT_NEAR(a[static_cast<int>(GaitAngle::RHipFlexion)], 40, 1e-9);

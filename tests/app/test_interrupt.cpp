@@ -26,11 +26,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 // Starts `hdtrack <args>` (output to `log`); returns its pid.
 pid_t StartHdtrack(const std::string& args, const std::string& log) {
   const pid_t pid = fork();
@@ -75,8 +70,8 @@ TEST(Interrupt, SegmentFinishesTheFrameAndClosesItsTable) {
   ASSERT_GT(pid, 0);
   WaitForBytes(PartialPath(out + "/foreground.csv"), 3000);
   kill(pid, SIGTERM);
-  ASSERT_EQ(ExitCode(pid), 130) << ReadAll(log);
-  const std::string table = ReadAll(out + "/foreground.csv");
+  ASSERT_EQ(ExitCode(pid), 130) << test::ReadFile(log);
+  const std::string table = test::ReadFile(out + "/foreground.csv");
   const long rows = std::count(table.begin(), table.end(), '\n') - 1;  // less the header
   long masks = 0;
   for (const auto& entry : fs::directory_iterator(out)) masks += entry.path().extension() == ".png" ? 1 : 0;
@@ -92,7 +87,7 @@ TEST(Interrupt, ASecondTrainKilledMidwayLeavesTheFirstModel) {
     WriteBvh(dir / ("mocap/walk" + std::to_string(c) + ".bvh"), SynthesizeWalk(RandomGait(20 + c), 300, 30), 30);
   const std::string model = dir / "model.hdm", log = dir / "log.txt";
   const std::string train = "train --mocap '" + (dir / "mocap") + "' --clusters 6 --out '" + model + "'";
-  ASSERT_EQ(test::RunHdtrack(train, log), 0) << ReadAll(log);
+  ASSERT_EQ(test::RunHdtrack(train, log), 0) << test::ReadFile(log);
   // Killed at a spread of moments: while loading, training and (at the latest) writing.
   for (int delay_ms : {50, 300, 800, 1500}) {
     const pid_t pid = StartHdtrack(train + " --seed 9", log);
@@ -102,7 +97,7 @@ TEST(Interrupt, ASecondTrainKilledMidwayLeavesTheFirstModel) {
     ExitCode(pid);
     // The first run's file, or (when the second finished before the kill) the second's whole file.
     EXPECT_NO_THROW(LoadModel(model)) << "after " << delay_ms << " ms";
-    EXPECT_FALSE(ReadAll(model).empty());
+    EXPECT_FALSE(test::ReadFile(model).empty());
   }
 }
 

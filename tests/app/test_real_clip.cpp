@@ -153,13 +153,6 @@ TEST(SegRealFootageRules, FaintCandidatesStayShadowAndVeryBrightOnesAreForegroun
       << "without the rule the bright patch is a highlight";
 }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // The sidewalk clip (data README: one woman in black, white wall, dark floor, no calibration,
 // the empty scene only at the end) tracked as a new user would: `track --camera auto
 // --background auto` with the default model, against the hand annotations of 11 frames.
@@ -192,7 +185,7 @@ TEST(SidewalkClip, TrackedWithAnEstimatedCameraAndBackgroundAgainstHandAnnotatio
   EXPECT_LT(errors.percent_of_height, 10.0);
   EXPECT_LT(errors.group_percent[static_cast<int>(annotate::JointGroup::Head)], 4.0);  // measured 2.2-2.6
   EXPECT_LT(errors.group_percent[static_cast<int>(annotate::JointGroup::Arms)], 9.0);
-  const auto info = nlohmann::json::parse(ReadText(dir / "track.json"));
+  const auto info = nlohmann::json::parse(test::ReadFile(dir / "track.json"));
   const long backwards = info.at("frames_walking_backwards").get<long>();
   EXPECT_GE(backwards, 120);
   EXPECT_LE(backwards, 175);

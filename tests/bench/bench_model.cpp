@@ -11,9 +11,8 @@
 #include "hdtrack/core/model/hierarchical_model.h"
 #include "hdtrack/core/io/mocap.h"
 
+namespace hdtrack {
 namespace {
-
-using namespace hdtrack;
 
 std::filesystem::path BandaiFolder() {
   const char* env = std::getenv("HDTRACK_DATA");
@@ -111,3 +110,4 @@ void BM_TrainBandaiNamco(benchmark::State& state) {
 BENCHMARK(BM_TrainBandaiNamco)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
+}  // namespace hdtrack

@@ -18,15 +18,8 @@ namespace {
 using test::SharedData;
 using test::TempDir;
 
-std::string BandaiWalk() {
+std::string BandaiWalkFile() {
   return (SharedData() / "mocap/bandai-namco/dataset-2/dataset-2_walk_normal_001.bvh").string();
-}
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 struct Errors { double max_mm = 0, mean_mm = 0; };
@@ -51,7 +44,7 @@ void ExpectRoundTrip(const MocapClip& clip, double max_mm, double mean_mm) {
   const std::string path = dir / "track.bvh";
   WriteBvh(path, clip.poses, clip.fps);
   EXPECT_FALSE(std::filesystem::exists(path + ".partial"));
-  const std::string text = ReadText(path);
+  const std::string text = test::ReadFile(path);
   EXPECT_NE(text.find("Frames: " + std::to_string(clip.poses.size()) + "\n"), std::string::npos);
   const Bvh bvh = ParseBvh(path);
   EXPECT_EQ(bvh.num_frames, static_cast<int>(clip.poses.size()));
@@ -73,7 +66,7 @@ void ExpectRoundTrip(const MocapClip& clip, double max_mm, double mean_mm) {
 
 TEST(BvhExport, BandaiWalkRoundTripsWithinAFewMillimetres) {
   HDTRACK_REQUIRE_DATA("mocap/bandai-namco");
-  ExpectRoundTrip(LoadBvhClip(BandaiWalk()), 10.0, 2.0);
+  ExpectRoundTrip(LoadBvhClip(BandaiWalkFile()), 10.0, 2.0);
 }
 
 TEST(BvhExport, CmuWalkRoundTripsWithinAFewMillimetres) {
@@ -85,7 +78,7 @@ TEST(BvhExport, CmuWalkRoundTripsWithinAFewMillimetres) {
 
 TEST(BvhExport, MissingFramesRepeatThePreviousPose) {
   HDTRACK_REQUIRE_DATA("mocap/bandai-namco");
-  PoseSequence poses = LoadBvhClip(BandaiWalk()).poses;
+  PoseSequence poses = LoadBvhClip(BandaiWalkFile()).poses;
   poses.resize(40);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   poses[0].col(3).setConstant(nan);  // leading gap: written as the first estimate
@@ -108,7 +101,7 @@ TEST(BvhExport, MissingFramesRepeatThePreviousPose) {
 
 TEST(BvhExport, JointRotationsDoNotDependOnWhereThePersonIs) {
   HDTRACK_REQUIRE_DATA("mocap/bandai-namco");
-  PoseSequence poses = LoadBvhClip(BandaiWalk()).poses;
+  PoseSequence poses = LoadBvhClip(BandaiWalkFile()).poses;
   poses.resize(60);
   PoseSequence moved;
   for (const Pose& pose : poses)
@@ -142,7 +135,7 @@ TEST(BvhExport, JointRotationsAreContinuous) {
 
 TEST(BvhExport, RestPoseIsAnUprightTPoseFacingZ) {
   HDTRACK_REQUIRE_DATA("mocap/bandai-namco");
-  const Bvh bvh = FitBvh(LoadBvhClip(BandaiWalk()).poses, 30);
+  const Bvh bvh = FitBvh(LoadBvhClip(BandaiWalkFile()).poses, 30);
   BvhPose rest;
   BvhRestPose(bvh, rest);
   auto at = [&](const char* name) { return rest.position[bvh.FindJoint(name)]; };
@@ -161,7 +154,7 @@ TEST(BvhExport, RestPoseIsAnUprightTPoseFacingZ) {
 
 TEST(BvhExport, WriterRoundTripsAParsedFile) {
   HDTRACK_REQUIRE_DATA("mocap/bandai-namco");
-  const Bvh original = ParseBvh(BandaiWalk());
+  const Bvh original = ParseBvh(BandaiWalkFile());
   TempDir dir;
   WriteBvh(dir / "copy.bvh", original);
   const Bvh copy = ParseBvh(dir / "copy.bvh");

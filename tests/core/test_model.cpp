@@ -485,13 +485,6 @@ TEST(HierarchicalModel, PerParticleCallsDoNotAllocate) {
 
 // ------------------------------------------------------------ model file
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 void WriteAll(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
 }
@@ -553,13 +546,13 @@ TEST_F(ModelFile, RoundTripIsBitwiseIdentical) {
   EXPECT_EQ(loaded.ReconstructByParts(probe[0].poses[3]), model_->ReconstructByParts(probe[0].poses[3]));
   // Saving the loaded model gives the same bytes.
   SaveModel(loaded, dir_ / "again.hdm");
-  EXPECT_EQ(ReadAll(path), ReadAll(dir_ / "again.hdm"));
+  EXPECT_EQ(test::ReadFile(path), test::ReadFile(dir_ / "again.hdm"));
 }
 
 TEST_F(ModelFile, TruncatedFileIsRejected) {
   const std::string path = dir_ / "model.hdm";
   SaveModel(*model_, path);
-  const std::string bytes = ReadAll(path);
+  const std::string bytes = test::ReadFile(path);
   WriteAll(path, bytes.substr(0, bytes.size() - 100));
   const std::string message = LoadError(path);
   EXPECT_NE(message.find(path), std::string::npos) << message;
@@ -575,7 +568,7 @@ TEST_F(ModelFile, TruncatedFileIsRejected) {
 TEST_F(ModelFile, WrongVersionIsRejected) {
   const std::string path = dir_ / "model.hdm";
   SaveModel(*model_, path);
-  std::string bytes = ReadAll(path);
+  std::string bytes = test::ReadFile(path);
   bytes[8] = 99;  // version field, little-endian uint32 at offset 8
   WriteAll(path, bytes);
   const std::string message = LoadError(path);
@@ -586,7 +579,7 @@ TEST_F(ModelFile, WrongVersionIsRejected) {
 TEST_F(ModelFile, WrongMagicIsRejected) {
   const std::string path = dir_ / "model.hdm";
   SaveModel(*model_, path);
-  std::string bytes = ReadAll(path);
+  std::string bytes = test::ReadFile(path);
   bytes.replace(0, 8, "BVHFILE!");
   WriteAll(path, bytes);
   const std::string message = LoadError(path);
@@ -597,7 +590,7 @@ TEST_F(ModelFile, WrongMagicIsRejected) {
 
 // Rewrites the JSON header of a saved model through `edit`.
 void EditHeader(const std::string& path, const std::function<void(nlohmann::json&)>& edit) {
-  const std::string bytes = ReadAll(path);
+  const std::string bytes = test::ReadFile(path);
   std::uint64_t length = 0;
   std::memcpy(&length, bytes.data() + 12, 8);
   nlohmann::json header = nlohmann::json::parse(bytes.substr(20, length));
@@ -614,7 +607,7 @@ void EditHeader(const std::string& path, const std::function<void(nlohmann::json
 TEST_F(ModelFile, WrongShapesAndLandmarksAreRejected) {
   const std::string path = dir_ / "model.hdm";
   SaveModel(*model_, path);
-  const std::string pristine = ReadAll(path);
+  const std::string pristine = test::ReadFile(path);
   const int root_dims = model_->Root().Dims();
 
   EditHeader(path, [](nlohmann::json& h) { h["nodes"][0]["dims"] = h["nodes"][0]["dims"].get<int>() + 1; });

@@ -20,13 +20,6 @@
 namespace hdtrack {
 namespace {
 
-void WriteText(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 // Runs `load` and expects an hdtrack::Error whose message holds every one of `words`.
 void ExpectRefused(const std::function<void()>& load, const std::vector<std::string>& words) {
   try {
@@ -66,7 +59,7 @@ class CameraFile : public ::testing::Test {
  protected:
   // Writes the keys as camera.yml and expects LoadCamera to refuse it with `words` (and the path).
   void ExpectCameraRefused(const std::map<std::string, std::string>& keys, std::vector<std::string> words) {
-    WriteText(path_, CameraYaml(keys));
+    test::WriteFile(path_, CameraYaml(keys));
     words.push_back(path_);
     ExpectRefused([&] { LoadCamera(path_); }, words);
   }
@@ -75,7 +68,7 @@ class CameraFile : public ::testing::Test {
 };
 
 TEST_F(CameraFile, TheValidFileLoads) {
-  WriteText(path_, CameraYaml(CameraKeys()));
+  test::WriteFile(path_, CameraYaml(CameraKeys()));
   const Camera c = LoadCamera(path_);
   EXPECT_EQ(c.width, 640);
   EXPECT_EQ(c.fx, 500);
@@ -166,17 +159,17 @@ TEST_F(CameraFile, IncompleteTsaiParametersAreNamed) {
 }
 
 TEST_F(CameraFile, NotYamlIsNamed) {
-  WriteText(path_, std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16));
+  test::WriteFile(path_, std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16));
   ExpectRefused([&] { LoadCamera(path_); }, {path_});
-  WriteText(path_, "");
+  test::WriteFile(path_, "");
   ExpectRefused([&] { LoadCamera(path_); }, {path_, "empty file"});
-  WriteText(path_, "%YAML:1.0\n---\nimage_width: 640\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   dt: 3d\n");
+  test::WriteFile(path_, "%YAML:1.0\n---\nimage_width: 640\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   dt: 3d\n");
   ExpectRefused([&] { LoadCamera(path_); }, {path_ + ": not a readable OpenCV YAML camera file: line 6: "});
-  WriteText(path_, "%YAML:1.0\n---\n- 1\n- 2\n");
+  test::WriteFile(path_, "%YAML:1.0\n---\n- 1\n- 2\n");
   ExpectRefused([&] { LoadCamera(path_); }, {path_});
   ExpectRefused([&] { LoadCamera(dir_.path().string()); }, {dir_.path().string(), "not a regular file"});
   // Found by fuzz_camera: a key starting with ':' made OpenCV's parser throw std::length_error.
-  WriteText(path_, "%YAML:1.0\n---\nimage_width: 640\ntranslation: !!opencv-matrix\n   rows: 3\n   :td d\n");
+  test::WriteFile(path_, "%YAML:1.0\n---\nimage_width: 640\ntranslation: !!opencv-matrix\n   rows: 3\n   :td d\n");
   ExpectRefused([&] { LoadCamera(path_); }, {path_ + ": not a readable OpenCV YAML camera file"});
 }
 
@@ -184,7 +177,7 @@ TEST_F(CameraFile, NotYamlIsNamed) {
 TEST_F(CameraFile, CommandsReportABadCameraAsAnError) {
   auto keys = CameraKeys();
   keys["camera_matrix"] = "!!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 0., 500. ]";
-  WriteText(path_, CameraYaml(keys));
+  test::WriteFile(path_, CameraYaml(keys));
   const std::string video = dir_ / "clip.avi", log = dir_ / "log.txt";
   {
     VideoWriter writer(video, 25, {640, 480});
@@ -193,13 +186,13 @@ TEST_F(CameraFile, CommandsReportABadCameraAsAnError) {
   }
   EXPECT_EQ(test::RunHdtrack("segment --video '" + video + "' --camera '" + path_ + "' --stature-mm 1700 --out '" +
                              (dir_ / "seg") + "'", log), 1);
-  const std::string message = ReadText(log);
+  const std::string message = test::ReadFile(log);
   EXPECT_NE(message.find("camera_matrix"), std::string::npos) << message;
   EXPECT_EQ(message.find("internal error"), std::string::npos) << message;
 }
 
 TEST_F(CameraFile, SegmentWithACameraSaysTheStatureIsNeeded) {
-  WriteText(path_, CameraYaml(CameraKeys()));
+  test::WriteFile(path_, CameraYaml(CameraKeys()));
   const std::string video = dir_ / "clip.avi", log = dir_ / "log.txt";
   {
     VideoWriter writer(video, 25, {640, 480});
@@ -208,7 +201,7 @@ TEST_F(CameraFile, SegmentWithACameraSaysTheStatureIsNeeded) {
   }
   EXPECT_EQ(test::RunHdtrack("segment --video '" + video + "' --camera '" + path_ + "' --out '" + (dir_ / "seg") + "'",
                              log), 1);
-  const std::string message = ReadText(log);
+  const std::string message = test::ReadFile(log);
   EXPECT_NE(message.find("--camera needs --stature-mm"), std::string::npos) << message;
   EXPECT_EQ(message.find("0.000000"), std::string::npos) << message;
 }
@@ -282,19 +275,19 @@ TEST(CsvFiles, LandmarkRowsWithMissingColumnsNonNumbersOrOutOfOrderAreRefused) {
   test::TempDir dir;
   const std::string path = dir / "landmarks.csv";
   const std::string header = "frame,head_u,head_v,pelvis_u,pelvis_v\n";
-  WriteText(path, header + "0,1,2,3,4\n1,1,2,3\n");
+  test::WriteFile(path, header + "0,1,2,3,4\n1,1,2,3\n");
   ExpectRefused([&] { ReadLandmarksCsv(path); }, {path + ":3:", "row has 4 columns, expected 5"});
-  WriteText(path, header + "0,1,2,3,4\n1,1,2,3,four\n");
+  test::WriteFile(path, header + "0,1,2,3,4\n1,1,2,3,four\n");
   ExpectRefused([&] { ReadLandmarksCsv(path); }, {path + ":3:", "column 'pelvis_v': expected a number, found 'four'"});
-  WriteText(path, header + "0,1,2,3,nan\n");
+  test::WriteFile(path, header + "0,1,2,3,nan\n");
   ExpectRefused([&] { ReadLandmarksCsv(path); }, {path + ":2:", "column 'pelvis_v': expected a number"});
-  WriteText(path, header + "5,1,2,3,4\n3,1,2,3,4\n");
+  test::WriteFile(path, header + "5,1,2,3,4\n3,1,2,3,4\n");
   ExpectRefused([&] { ReadLandmarksCsv(path); }, {path + ":3:", "frame 3 does not follow frame 5"});
-  WriteText(path, header + "5,1,2,3,4\n5,1,2,3,4\n");
+  test::WriteFile(path, header + "5,1,2,3,4\n5,1,2,3,4\n");
   ExpectRefused([&] { ReadLandmarksCsv(path); }, {path + ":3:", "frame 5 does not follow frame 5"});
-  WriteText(path, "frame\n0\n");
+  test::WriteFile(path, "frame\n0\n");
   ExpectRefused([&] { ReadLandmarksCsv(path); }, {path + ":1:", "<joint>_u,<joint>_v pairs"});
-  WriteText(path, "");
+  test::WriteFile(path, "");
   ExpectRefused([&] { ReadLandmarksCsv(path); }, {path, "empty file", "expected the header"});
 }
 
@@ -304,17 +297,17 @@ TEST(CsvFiles, TrackRowsWithMissingColumnsNonNumbersOrOutOfOrderAreRefused) {
   std::string coords;
   for (int i = 0; i < 3 * kNumJoints; ++i) coords += ",1";
   const std::string header = TrackCsvHeader() + "\n";
-  WriteText(path, "frame,time_s,status,fitness\n");
+  test::WriteFile(path, "frame,time_s,status,fitness\n");
   ExpectRefused([&] { ReadTrackCsv(path); }, {path + ":1:", "header has 4 columns, expected 58"});
-  WriteText(path, header + "0,0,ok,1" + coords.substr(2) + "\n");
+  test::WriteFile(path, header + "0,0,ok,1" + coords.substr(2) + "\n");
   ExpectRefused([&] { ReadTrackCsv(path); }, {path + ":2:", "row has 57 columns, expected 58"});
-  WriteText(path, header + "0,zero,ok,1" + coords + "\n");
+  test::WriteFile(path, header + "0,zero,ok,1" + coords + "\n");
   ExpectRefused([&] { ReadTrackCsv(path); }, {path + ":2:", "column 'time_s': expected a number, found 'zero'"});
-  WriteText(path, header + "0,0,ok,inf" + coords + "\n");
+  test::WriteFile(path, header + "0,0,ok,inf" + coords + "\n");
   ExpectRefused([&] { ReadTrackCsv(path); }, {path + ":2:", "column 'fitness': expected a number"});
-  WriteText(path, header + "1,0,ok,1" + coords + "\n0,0,ok,1" + coords + "\n");
+  test::WriteFile(path, header + "1,0,ok,1" + coords + "\n0,0,ok,1" + coords + "\n");
   ExpectRefused([&] { ReadTrackCsv(path); }, {path + ":3:", "frame 0 does not follow frame 1"});
-  WriteText(path, header + "-1,0,ok,1" + coords + "\n");
+  test::WriteFile(path, header + "-1,0,ok,1" + coords + "\n");
   ExpectRefused([&] { ReadTrackCsv(path); }, {path + ":2:", "expected a frame index (integer >= 0)"});
 }
 
@@ -331,12 +324,12 @@ TEST(PointFiles, MalformedLinesAreRefusedWithTheLine) {
       {"0 0 0 10 20\n1 2 3 4 1e999\n", ":2:"},      // out of range
   };
   for (const auto& [text, line] : cases) {
-    WriteText(path, text);
+    test::WriteFile(path, text);
     ExpectRefused([&] { calib::LoadPointPairs(path); }, {path + line, "expected 5 numbers 'x y z Xf Yf'"});
   }
-  WriteText(path, "# only comments\n\n");
+  test::WriteFile(path, "# only comments\n\n");
   ExpectRefused([&] { calib::LoadPointPairs(path); }, {path, "no point pairs", "expected lines 'x y z Xf Yf'"});
-  WriteText(path, "");
+  test::WriteFile(path, "");
   ExpectRefused([&] { calib::LoadPointPairs(path); }, {path, "no point pairs"});
 }
 
@@ -351,7 +344,7 @@ cv::Mat Frame(int width, int height, int i) {
 TEST(VideoFiles, NotAVideoIsRefused) {
   test::TempDir dir;
   const std::string path = dir / "walk.mp4";
-  WriteText(path, "HIERARCHY\nROOT Hips\n");
+  test::WriteFile(path, "HIERARCHY\nROOT Hips\n");
   ExpectRefused([&] { VideoReader reader(path); }, {path, "expected a video file"});
   cv::imwrite(dir / "still.png", Frame(160, 120, 0));
   std::filesystem::rename(dir / "still.png", dir / "still.avi");
@@ -382,8 +375,8 @@ TEST(VideoFiles, TruncatedMidStreamIsReported) {
     for (int i = 0; i < 40; ++i) writer.Write(Frame(160, 120, i));
     writer.Close();
   }
-  const std::string bytes = ReadText(path);
-  WriteText(path, bytes.substr(0, bytes.size() / 2));
+  const std::string bytes = test::ReadFile(path);
+  test::WriteFile(path, bytes.substr(0, bytes.size() / 2));
   VideoReader reader(path);
   cv::Mat frame;
   int frames = 0;
@@ -408,7 +401,7 @@ TEST(VideoFiles, AFrameSizeThatChangesKeepsTheFirstSize) {
     cv::imencode(".jpg", i == 2 ? Frame(200, 150, i) : Frame(160, 120, i), jpeg);
     stream.append(jpeg.begin(), jpeg.end());
   }
-  WriteText(path, stream);
+  test::WriteFile(path, stream);
   int frames = 0;
   try {
     VideoReader reader(path);
@@ -428,7 +421,7 @@ TEST(VideoFiles, AFrameSizeThatChangesKeepsTheFirstSize) {
 TEST(CheckerboardImages, NoneFoundAndAllRejectedNameEveryImage) {
   test::TempDir dir;
   cv::imwrite(dir / "blank.png", cv::Mat(120, 160, CV_8UC1, cv::Scalar(128)));
-  WriteText(dir / "corrupt.png", "\x89PNG not really");
+  test::WriteFile(dir / "corrupt.png", "\x89PNG not really");
   ExpectRefused([&] { calib::DetectBoards({dir / "blank.png", dir / "corrupt.png", dir / "gone.png"}, {9, 6}, 25); },
                 {"no checkerboard with 9x6 inner corners in any of the 3 images",
                  dir / "blank.png" + ": no 9x6 inner-corner checkerboard found",

@@ -20,15 +20,6 @@ Pose RampPose(double offset) {
   return pose;
 }
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
-
 // Expects ReadTrackCsv(path) to throw an Error whose message contains every fragment.
 template <typename Reader>
 void ExpectError(Reader reader, const std::string& path, std::initializer_list<std::string> fragments) {
@@ -77,7 +68,7 @@ TEST(TrackCsv, RoundTripsEveryStatusAndEmptyEstimates) {
   }
   EXPECT_DOUBLE_EQ(*read[0].fitness, 0.75);
   // Empty coordinates are empty cells, not zeros.
-  const std::string text = ReadAll(path);
+  const std::string text = test::ReadFile(path);
   EXPECT_NE(text.find("5,0.166667,no_person,,,,"), std::string::npos) << text;
 }
 
@@ -129,8 +120,8 @@ TEST(TrackCsv, SameRowsGiveIdenticalBytes) {
     writer.Write({0, 0.0, TrackStatus::Ok, 0.123456789, pose});
     writer.Close();
   }
-  EXPECT_EQ(ReadAll(dir / "a.csv"), ReadAll(dir / "b.csv"));
-  EXPECT_EQ(ReadAll(dir / "a.csv").find("-0.000"), std::string::npos);
+  EXPECT_EQ(test::ReadFile(dir / "a.csv"), test::ReadFile(dir / "b.csv"));
+  EXPECT_EQ(test::ReadFile(dir / "a.csv").find("-0.000"), std::string::npos);
 }
 
 TEST(TrackCsv, ReaderErrorsNameFileLineAndWhatWasExpected) {
@@ -141,35 +132,35 @@ TEST(TrackCsv, ReaderErrorsNameFileLineAndWhatWasExpected) {
   std::string empty_coords(54, ',');
 
   const std::string bad_header = dir / "bad_header.csv";
-  WriteText(bad_header, "frame,time,status\n");
+  test::WriteFile(bad_header, "frame,time,status\n");
   ExpectError(ReadTrackCsv, bad_header, {bad_header + ":1:", "'time'", "'time_s'"});
 
   const std::string bad_count = dir / "bad_count.csv";
-  WriteText(bad_count, header + "0,0,ok,1" + coords + "\n1,0.1,ok,1,2,3\n");
+  test::WriteFile(bad_count, header + "0,0,ok,1" + coords + "\n1,0.1,ok,1,2,3\n");
   ExpectError(ReadTrackCsv, bad_count, {bad_count + ":3:", "6 columns", "expected 58"});
 
   const std::string bad_number = dir / "bad_number.csv";
-  WriteText(bad_number, header + "0,0,ok,1" + coords.substr(0, coords.size() - 3) + "abc\n");
+  test::WriteFile(bad_number, header + "0,0,ok,1" + coords.substr(0, coords.size() - 3) + "abc\n");
   ExpectError(ReadTrackCsv, bad_number, {":2:", "r_wrist_z", "expected a number", "'abc'"});
 
   const std::string bad_status = dir / "bad_status.csv";
-  WriteText(bad_status, header + "0,0,fine,1" + coords + "\n");
+  test::WriteFile(bad_status, header + "0,0,fine,1" + coords + "\n");
   ExpectError(ReadTrackCsv, bad_status, {":2:", "ok, lost or no_person", "'fine'"});
 
   const std::string half_empty = dir / "half_empty.csv";
-  WriteText(half_empty, header + "0,0,lost," + coords.substr(0, 30) + std::string(46, ',') + "\n");
+  test::WriteFile(half_empty, header + "0,0,lost," + coords.substr(0, 30) + std::string(46, ',') + "\n");
   ExpectError(ReadTrackCsv, half_empty, {":2:", "coordinates are empty"});
 
   const std::string ok_without = dir / "ok_without.csv";
-  WriteText(ok_without, header + "0,0,ok," + empty_coords + "\n");
+  test::WriteFile(ok_without, header + "0,0,ok," + empty_coords + "\n");
   ExpectError(ReadTrackCsv, ok_without, {":2:", "ok row without coordinates"});
 
   const std::string no_person_with = dir / "no_person_with.csv";
-  WriteText(no_person_with, header + "0,0,no_person," + coords + "\n");
+  test::WriteFile(no_person_with, header + "0,0,no_person," + coords + "\n");
   ExpectError(ReadTrackCsv, no_person_with, {":2:", "no_person row has coordinates"});
 
   const std::string decreasing = dir / "decreasing.csv";
-  WriteText(decreasing, header + "4,0,no_person," + empty_coords + "\n\n2,0,no_person," + empty_coords + "\n");
+  test::WriteFile(decreasing, header + "4,0,no_person," + empty_coords + "\n\n2,0,no_person," + empty_coords + "\n");
   ExpectError(ReadTrackCsv, decreasing, {":4:", "frame 2 does not follow frame 4"});
 
   ExpectError(ReadTrackCsv, dir / "missing.csv", {"missing.csv", "not found"});
@@ -180,7 +171,7 @@ TEST(TrackCsv, ReaderAcceptsCrlfAndBom) {
   const std::string path = dir / "windows.csv";
   std::string coords;
   for (int i = 0; i < 54; ++i) coords += ",2";
-  WriteText(path, "\xEF\xBB\xBF" + TrackCsvHeader() + "\r\n0,0,ok,0.5" + coords + "\r\n");
+  test::WriteFile(path, "\xEF\xBB\xBF" + TrackCsvHeader() + "\r\n0,0,ok,0.5" + coords + "\r\n");
   const auto rows = ReadTrackCsv(path);
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_DOUBLE_EQ((*rows[0].pose)(2, 17), 2.0);
@@ -216,7 +207,7 @@ TEST(LandmarksCsv, RoundTripsWithMissingLandmarks) {
 TEST(LandmarksCsv, ReaderTakesASubsetOfJointsInAnyOrder) {
   test::TempDir dir;
   const std::string path = dir / "right_side.csv";
-  WriteText(path, "frame,r_knee_u,r_knee_v,head_u,head_v\n0,10,20,30,40\n1,11,21,,\n");
+  test::WriteFile(path, "frame,r_knee_u,r_knee_v,head_u,head_v\n0,10,20,30,40\n1,11,21,,\n");
   const auto rows = ReadLandmarksCsv(path);
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_DOUBLE_EQ(rows[0].uv(1, J(Joint::RKnee)), 20);
@@ -228,23 +219,23 @@ TEST(LandmarksCsv, ReaderTakesASubsetOfJointsInAnyOrder) {
 TEST(LandmarksCsv, ReaderErrorsNameFileLineAndWhatWasExpected) {
   test::TempDir dir;
   const std::string unknown = dir / "unknown.csv";
-  WriteText(unknown, "frame,nose_u,nose_v\n0,1,2\n");
+  test::WriteFile(unknown, "frame,nose_u,nose_v\n0,1,2\n");
   ExpectError(ReadLandmarksCsv, unknown, {unknown + ":1:", "unknown joint 'nose'"});
 
   const std::string unpaired = dir / "unpaired.csv";
-  WriteText(unpaired, "frame,head_u,neck_v\n0,1,2\n");
+  test::WriteFile(unpaired, "frame,head_u,neck_v\n0,1,2\n");
   ExpectError(ReadLandmarksCsv, unpaired, {":1:", "expected a pair"});
 
   const std::string twice = dir / "twice.csv";
-  WriteText(twice, "frame,head_u,head_v,head_u,head_v\n");
+  test::WriteFile(twice, "frame,head_u,head_v,head_u,head_v\n");
   ExpectError(ReadLandmarksCsv, twice, {":1:", "appears twice"});
 
   const std::string half = dir / "half.csv";
-  WriteText(half, "frame,head_u,head_v\n0,1,\n");
+  test::WriteFile(half, "frame,head_u,head_v\n0,1,\n");
   ExpectError(ReadLandmarksCsv, half, {":2:", "'head'", "both or neither"});
 
   const std::string bad = dir / "bad.csv";
-  WriteText(bad, "frame,head_u,head_v\n0,1,2\nx,1,2\n");
+  test::WriteFile(bad, "frame,head_u,head_v\n0,1,2\nx,1,2\n");
   ExpectError(ReadLandmarksCsv, bad, {":3:", "frame index"});
 }
 

@@ -8,14 +8,11 @@
 #include "hdtrack/render/shaded.h"
 #include "hdtrack/render/silhouette.h"
 #include "hdtrack/render/view_camera.h"
+#include "mask_iou.h"
 #include "walk_poses.h"
 
 namespace hdtrack::render {
 namespace {
-
-double IoU(const cv::Mat& a, const cv::Mat& b) {
-  return static_cast<double>(cv::countNonZero(a & b)) / cv::countNonZero(a | b);
-}
 
 // The scoring geometry sampled at the 2x2 anti-aliasing positions, half-coverage rule.
 cv::Mat SupersampledSilhouette(const Camera& camera, const Pose& pose) {
@@ -34,7 +31,7 @@ TEST(Shaded, CoverageIsTheFigure) {
     renderer.Render(pose, layers);
     ASSERT_EQ(layers.coverage.size(), cv::Size(320, 240));
     EXPECT_TRUE(layers.shadow.empty());
-    EXPECT_GT(IoU(layers.Mask(), SupersampledSilhouette(camera, pose)), 0.99);
+    EXPECT_GT(test::MaskIoU(layers.Mask(), SupersampledSilhouette(camera, pose)), 0.99);
     // Premultiplied colour: black where nothing is drawn, lit where the figure is.
     cv::Mat grey;
     cv::cvtColor(layers.colour, grey, cv::COLOR_BGR2GRAY);
@@ -50,10 +47,10 @@ TEST(Shaded, LensDistortionIsResampledExactly) {
   ShadedLayers layers;
   const Pose pose = test::WalkingPose(0.2, 0.0, 900, 200);  // off centre, where distortion is strong
   renderer.Render(pose, layers);
-  EXPECT_GT(IoU(layers.Mask(), SupersampledSilhouette(camera, pose)), 0.98);
+  EXPECT_GT(test::MaskIoU(layers.Mask(), SupersampledSilhouette(camera, pose)), 0.98);
   Camera pinhole = camera;
   pinhole.distortion.setZero();
-  EXPECT_LT(IoU(layers.Mask(), SupersampledSilhouette(pinhole, pose)), 0.9);  // distortion matters here
+  EXPECT_LT(test::MaskIoU(layers.Mask(), SupersampledSilhouette(pinhole, pose)), 0.9);  // distortion matters here
 }
 
 TEST(Shaded, ShadowLiesOnTheGroundAlongTheLight) {

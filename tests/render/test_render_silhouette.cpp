@@ -15,15 +15,11 @@
 #include "hdtrack/render/shaded.h"
 #include "hdtrack/render/silhouette.h"
 #include "scoring_workers.h"
+#include "mask_iou.h"
 #include "walk_poses.h"
 
 namespace hdtrack::render {
 namespace {
-
-double IoU(const cv::Mat& a, const cv::Mat& b) {
-  const double both = cv::countNonZero(a & b), either = cv::countNonZero(a | b);
-  return either > 0 ? both / either : 1.0;
-}
 
 // Geometry with nothing in it (zero-length cones are not drawn, the head has radius 0).
 BodyGeometry EmptyGeometry() {
@@ -173,7 +169,7 @@ void ExpectMatchesReference(const Camera& camera, int width, int height, double 
     renderer.Render(body, mask);
     const cv::Mat reference = ReferenceSilhouette(renderer, camera, body);
     ASSERT_GT(cv::countNonZero(reference), 200);
-    const double iou = IoU(mask, reference);
+    const double iou = test::MaskIoU(mask, reference);
     worst = std::min(worst, iou);
     sum += iou;
     differing += cv::countNonZero(mask ^ reference);

@@ -8,16 +8,13 @@
 #include "hdtrack/core/model/gait.h"
 #include "hdtrack/render/shaded.h"
 #include "hdtrack/render/varied_body.h"
+#include "mask_iou.h"
 #include "walk_poses.h"
 
 namespace hdtrack::render {
 namespace {
 
 constexpr double kStature = 1750;
-
-double IoU(const cv::Mat& a, const cv::Mat& b) {
-  return static_cast<double>(cv::countNonZero(a & b)) / cv::countNonZero(a | b);
-}
 
 cv::Mat RenderedMask(const Camera& camera, const Pose& pose, const ShadingOptions& options) {
   BodyShape shape;
@@ -119,7 +116,7 @@ TEST(VariedBody, ItsSilhouetteDiffersFromTheConesForTheSamePoseAndCamera) {
       const Pose pose = test::WalkingPose(t);
       const cv::Mat cones = RenderedMask(camera, pose, ShadingOptions{});
       const cv::Mat varied = RenderedMask(camera, pose, VariedSurface(build));
-      const double iou = IoU(cones, varied);
+      const double iou = test::MaskIoU(cones, varied);
       // The same person on the same joints (most of the figure shared), but a surface the
       // cones do not have: below 0.85 IoU (the cones against their own render: > 0.99).
       EXPECT_GT(iou, 0.55) << "seed " << seed << " t " << t;

@@ -30,11 +30,6 @@ double ShareWithin(const cv::Mat& a, const cv::Mat& b, int tolerance) {
   return static_cast<double>(cv::countNonZero(largest <= tolerance)) / static_cast<double>(largest.total());
 }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 TEST(BackgroundEstimate, WalkingFigureIsRemovedFromTheMedian) {
   std::mt19937 rng(5);
   const cv::Size size(200, 120);
@@ -113,9 +108,9 @@ TEST(BackgroundFrames, RangeOfFramesTrainsOnTheEmptyStretch) {
                                  "' --out '" + (dir / "range") + "'" + truth,
                              dir / "range.txt"),
             0)
-      << ReadText(dir / "range.txt");
-  const double f_range = HorprasertF(ReadText(dir / "range.txt"));
-  EXPECT_GT(f_range, 0.85) << ReadText(dir / "range.txt");
+      << test::ReadFile(dir / "range.txt");
+  const double f_range = HorprasertF(test::ReadFile(dir / "range.txt"));
+  EXPECT_GT(f_range, 0.85) << test::ReadFile(dir / "range.txt");
   // The written background is the empty scene's mean: like an empty frame of the clip as decoded
   // (MJPG blurs the fine texture), figure-free where the figure walked in frames 0-9.
   const cv::Mat written = cv::imread(dir / "bg.png", cv::IMREAD_COLOR);
@@ -128,16 +123,16 @@ TEST(BackgroundFrames, RangeOfFramesTrainsOnTheEmptyStretch) {
   ASSERT_EQ(test::RunHdtrack("segment --video '" + clip + "' --bg-frames 0:5 --out '" + (dir / "lead") + "'" + truth,
                              dir / "lead.txt"),
             0);
-  EXPECT_LT(HorprasertF(ReadText(dir / "lead.txt")), f_range - 0.1) << ReadText(dir / "lead.txt");
+  EXPECT_LT(HorprasertF(test::ReadFile(dir / "lead.txt")), f_range - 0.1) << test::ReadFile(dir / "lead.txt");
   // Beyond the end, or backwards: errors naming the range.
   EXPECT_NE(test::RunHdtrack("segment --video '" + clip + "' --bg-frames 10:40 --out '" + (dir / "x") + "'",
                              dir / "end.txt"),
             0);
-  EXPECT_NE(ReadText(dir / "end.txt").find("10 to 40"), std::string::npos) << ReadText(dir / "end.txt");
+  EXPECT_NE(test::ReadFile(dir / "end.txt").find("10 to 40"), std::string::npos) << test::ReadFile(dir / "end.txt");
   EXPECT_NE(test::RunHdtrack("segment --video '" + clip + "' --bg-frames 9:3 --out '" + (dir / "x") + "'",
                              dir / "back.txt"),
             0);
-  EXPECT_NE(ReadText(dir / "back.txt").find("--bg-frames '9:3'"), std::string::npos) << ReadText(dir / "back.txt");
+  EXPECT_NE(test::ReadFile(dir / "back.txt").find("--bg-frames '9:3'"), std::string::npos) << test::ReadFile(dir / "back.txt");
 }
 
 // synth renders a walk with no empty frame and writes the true (clean) background; the
@@ -150,13 +145,13 @@ TEST(BackgroundAuto, SynthWalkWithoutAnEmptyFrame) {
                                  (dir / "true.png") + "'",
                              dir / "synth.txt"),
             0)
-      << ReadText(dir / "synth.txt");
+      << test::ReadFile(dir / "synth.txt");
   std::string clip = dir / "walk.avi";
   ASSERT_EQ(test::RunHdtrack("segment --video '" + clip + "' --background auto --background-out '" +
                                  (dir / "auto.png") + "' --out '" + (dir / "masks") + "'",
                              dir / "segment.txt"),
             0)
-      << ReadText(dir / "segment.txt");
+      << test::ReadFile(dir / "segment.txt");
   const cv::Mat truth = cv::imread(dir / "true.png", cv::IMREAD_COLOR);
   const cv::Mat estimate = cv::imread(dir / "auto.png", cv::IMREAD_COLOR);
   ASSERT_FALSE(truth.empty());
@@ -171,7 +166,7 @@ TEST(BackgroundAuto, SynthWalkWithoutAnEmptyFrame) {
   std::printf("synth walk, no empty frame: %.2f %% of the pixels within 3 grey levels of the true background\n",
               100 * within3);
   EXPECT_GE(within3, 0.99);
-  const nlohmann::json record = nlohmann::json::parse(ReadText(dir / "auto.json"));
+  const nlohmann::json record = nlohmann::json::parse(test::ReadFile(dir / "auto.json"));
   EXPECT_TRUE(record.at("trusted").get<bool>()) << record.dump();
   EXPECT_GE(record.at("sample_frames").size(), 30u);
   EXPECT_EQ(record.at("sample_frames").back().get<long>() - record.at("sample_frames").front().get<long>() > 80, true);
@@ -192,10 +187,10 @@ TEST(BackgroundAuto, StandingStillWarnsAndIsRecorded) {
                                  (dir / "bg.png") + "' --out '" + (dir / "masks") + "'",
                              dir / "log.txt"),
             0);
-  const std::string log = ReadText(dir / "log.txt");
+  const std::string log = test::ReadFile(dir / "log.txt");
   EXPECT_NE(log.find("warning: "), std::string::npos) << log;
   EXPECT_NE(log.find("NOT TRUSTED"), std::string::npos) << log;
-  const nlohmann::json record = nlohmann::json::parse(ReadText(dir / "bg.json"));
+  const nlohmann::json record = nlohmann::json::parse(test::ReadFile(dir / "bg.json"));
   EXPECT_FALSE(record.at("trusted").get<bool>());
   EXPECT_GT(record.at("untrusted_pixels").get<long>(), 300);
 }

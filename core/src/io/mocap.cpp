@@ -336,7 +336,7 @@ Eigen::Matrix3d LevelFloor(PoseSequence& poses, const std::string& path) {
 
 bool IsWhole(double value) { return std::abs(value - std::round(value)) < 1e-9; }
 
-std::string Trim(std::string_view text) {
+std::string TrimmedCopy(std::string_view text) {
   std::size_t begin = 0, end = text.size();
   while (begin < end && std::isspace(static_cast<unsigned char>(text[begin]))) ++begin;
   while (end > begin && std::isspace(static_cast<unsigned char>(text[end - 1]))) --end;
@@ -443,13 +443,13 @@ JointMapping LoadJointMapping(const std::string& mapping_file, const Bvh& bvh) {
   std::array<int, kNumJoints> defined_at{};
   std::string line;
   for (int line_number = 1; std::getline(in, line); ++line_number) {
-    const std::string content = Trim(std::string_view(line).substr(0, line.find('#')));
+    const std::string content = TrimmedCopy(std::string_view(line).substr(0, line.find('#')));
     if (content.empty()) continue;
     const std::size_t split = content.find_first_of(" \t");
     if (split == std::string::npos)
       throw ErrorAt(mapping_file, line_number, "expected `canonical_name bvh_joint_name`, found '" + content + "'");
     const std::string canonical = content.substr(0, split);
-    const std::string bvh_name = Trim(std::string_view(content).substr(split));
+    const std::string bvh_name = TrimmedCopy(std::string_view(content).substr(split));
     const int joint = JointFromName(canonical);
     if (joint < 0) {
       std::string names;

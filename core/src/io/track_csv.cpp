@@ -50,7 +50,7 @@ void SplitCells(std::string_view line, std::vector<std::string_view>& cells) {
   }
 }
 
-std::string_view Trim(std::string_view text) {
+std::string_view TrimCell(std::string_view text) {
   while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
   while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) text.remove_suffix(1);
   return text;
@@ -69,7 +69,7 @@ class CsvLines {
       ++line_number_;
       std::string_view view = buffer_;
       if (line_number_ == 1 && view.starts_with("\xEF\xBB\xBF")) view.remove_prefix(3);
-      view = Trim(view);
+      view = TrimCell(view);
       if (view.empty()) continue;
       line = view;
       return true;
@@ -87,7 +87,7 @@ class CsvLines {
 };
 
 double ParseDouble(const CsvLines& lines, std::string_view cell, std::string_view column) {
-  const std::string_view text = Trim(cell);
+  const std::string_view text = TrimCell(cell);
   double value = 0;
   const char* first = text.data();
   if (!text.empty() && text.front() == '+') ++first;
@@ -98,7 +98,7 @@ double ParseDouble(const CsvLines& lines, std::string_view cell, std::string_vie
 }
 
 long ParseFrame(const CsvLines& lines, std::string_view cell, long previous) {
-  const std::string_view text = Trim(cell);
+  const std::string_view text = TrimCell(cell);
   long value = 0;
   auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (text.empty() || ec != std::errc() || end != text.data() + text.size() || value < 0)
@@ -229,8 +229,8 @@ std::vector<TrackRow> ReadTrackCsv(const std::string& path) {
     if (c >= cells.size())
       throw lines.ErrorHere("header has " + std::to_string(cells.size()) + " columns, expected " +
                             std::to_string(expected.size()) + ": '" + TrackCsvHeader() + "'");
-    if (Trim(cells[c]) != expected[c])
-      throw lines.ErrorHere("header column " + std::to_string(c + 1) + " is '" + std::string(Trim(cells[c])) +
+    if (TrimCell(cells[c]) != expected[c])
+      throw lines.ErrorHere("header column " + std::to_string(c + 1) + " is '" + std::string(TrimCell(cells[c])) +
                             "', expected '" + expected[c] + "' (header: '" + TrackCsvHeader() + "')");
   }
   if (cells.size() != expected.size())
@@ -247,15 +247,15 @@ std::vector<TrackRow> ReadTrackCsv(const std::string& path) {
     TrackRow row;
     row.frame = previous = ParseFrame(lines, cells[0], previous);
     row.time_s = ParseDouble(lines, cells[1], "time_s");
-    const std::string_view status_text = Trim(cells[2]);
+    const std::string_view status_text = TrimCell(cells[2]);
     const auto status = TrackStatusFromName(status_text);
     if (!status)
       throw lines.ErrorHere("column 'status': expected ok, lost or no_person, found '" + std::string(status_text) + "'");
     row.status = *status;
-    if (!Trim(cells[3]).empty()) row.fitness = ParseDouble(lines, cells[3], "fitness");
+    if (!TrimCell(cells[3]).empty()) row.fitness = ParseDouble(lines, cells[3], "fitness");
 
     int empty = 0;
-    for (int c = kTrackFixedColumns; c < kTrackColumns; ++c) empty += Trim(cells[c]).empty() ? 1 : 0;
+    for (int c = kTrackFixedColumns; c < kTrackColumns; ++c) empty += TrimCell(cells[c]).empty() ? 1 : 0;
     if (empty != 0 && empty != 3 * kNumJoints)
       throw lines.ErrorHere(std::to_string(empty) + " of the " + std::to_string(3 * kNumJoints) +
                             " coordinates are empty; expected all of them or none");
@@ -303,8 +303,8 @@ std::vector<LandmarkRow> ReadLandmarksCsv(const std::string& path) {
   if (!lines.Next(line)) throw Error(path + ": empty file; expected the header '" + LandmarksCsvHeader() + "'");
   std::vector<std::string_view> cells;
   SplitCells(line, cells);
-  if (Trim(cells[0]) != "frame")
-    throw lines.ErrorHere("header column 1 is '" + std::string(Trim(cells[0])) + "', expected 'frame'");
+  if (TrimCell(cells[0]) != "frame")
+    throw lines.ErrorHere("header column 1 is '" + std::string(TrimCell(cells[0])) + "', expected 'frame'");
   if (cells.size() < 3 || cells.size() % 2 != 1)
     throw lines.ErrorHere("header: expected 'frame' followed by <joint>_u,<joint>_v pairs, e.g. '" +
                           LandmarksCsvHeader() + "'");
@@ -312,7 +312,7 @@ std::vector<LandmarkRow> ReadLandmarksCsv(const std::string& path) {
   std::vector<int> column_joint;
   std::array<bool, kNumJoints> seen{};
   for (size_t c = 1; c < cells.size(); c += 2) {
-    const std::string_view u = Trim(cells[c]), v = Trim(cells[c + 1]);
+    const std::string_view u = TrimCell(cells[c]), v = TrimCell(cells[c + 1]);
     if (!u.ends_with("_u") || !v.ends_with("_v") || u.substr(0, u.size() - 2) != v.substr(0, v.size() - 2))
       throw lines.ErrorHere("header columns " + std::to_string(c + 1) + "-" + std::to_string(c + 2) + " are '" +
                             std::string(u) + "," + std::string(v) + "', expected a pair <joint>_u,<joint>_v");
@@ -337,7 +337,7 @@ std::vector<LandmarkRow> ReadLandmarksCsv(const std::string& path) {
     row.frame = previous = ParseFrame(lines, cells[0], previous);
     for (size_t k = 0; k < column_joint.size(); ++k) {
       const size_t c = 1 + 2 * k;
-      const bool u_empty = Trim(cells[c]).empty(), v_empty = Trim(cells[c + 1]).empty();
+      const bool u_empty = TrimCell(cells[c]).empty(), v_empty = TrimCell(cells[c + 1]).empty();
       if (u_empty != v_empty)
         throw lines.ErrorHere("joint '" + std::string(JointName(column_joint[k])) +
                               "': one of u, v is empty; expected both or neither");

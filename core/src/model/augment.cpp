@@ -14,10 +14,10 @@
 namespace hdtrack {
 namespace {
 
-constexpr std::array<Joint, 3> kLeftArm = {Joint::LShoulder, Joint::LElbow, Joint::LWrist};
-constexpr std::array<Joint, 3> kRightArm = {Joint::RShoulder, Joint::RElbow, Joint::RWrist};
-constexpr std::array<Joint, 4> kLeftLeg = {Joint::LHip, Joint::LKnee, Joint::LAnkle, Joint::LToe};
-constexpr std::array<Joint, 4> kRightLeg = {Joint::RHip, Joint::RKnee, Joint::RAnkle, Joint::RToe};
+constexpr std::array<Joint, 3> kLeftArmJoints = {Joint::LShoulder, Joint::LElbow, Joint::LWrist};
+constexpr std::array<Joint, 3> kRightArmJoints = {Joint::RShoulder, Joint::RElbow, Joint::RWrist};
+constexpr std::array<Joint, 4> kLeftLegJoints = {Joint::LHip, Joint::LKnee, Joint::LAnkle, Joint::LToe};
+constexpr std::array<Joint, 4> kRightLegJoints = {Joint::RHip, Joint::RKnee, Joint::RAnkle, Joint::RToe};
 constexpr std::array<Joint, 8> kAboveThorax = {Joint::Neck,      Joint::Head,   Joint::LShoulder, Joint::LElbow,
                                                Joint::LWrist,    Joint::RShoulder, Joint::RElbow, Joint::RWrist};
 constexpr std::array<Joint, 9> kTrunk = {Joint::Thorax,    Joint::Neck,      Joint::Head,   Joint::LShoulder, Joint::LElbow,
@@ -52,11 +52,11 @@ Eigen::Vector3d Leftward(const Pose& pose, Joint left, Joint right) {
 Pose VaryBody(const Pose& normalised, const BodyVariation& v) {
   Pose pose = normalised;
   const Eigen::Vector3d shoulders = v.shoulder_widening_mm * Leftward(pose, Joint::LShoulder, Joint::RShoulder);
-  Translate(pose, kLeftArm, shoulders);
-  Translate(pose, kRightArm, -shoulders);
+  Translate(pose, kLeftArmJoints, shoulders);
+  Translate(pose, kRightArmJoints, -shoulders);
   const Eigen::Vector3d hips = v.hip_widening_mm * Leftward(pose, Joint::LHip, Joint::RHip);
-  Translate(pose, kLeftLeg, hips);
-  Translate(pose, kRightLeg, -hips);  // the hip midpoint, the pelvis, stays
+  Translate(pose, kLeftLegJoints, hips);
+  Translate(pose, kRightLegJoints, -hips);  // the hip midpoint, the pelvis, stays
 
   Tip(pose, kTrunk, pose.col(J(Joint::Pelvis)), v.lean_deg);
   Tip(pose, kAboveThorax, Eigen::Vector3d(pose.col(J(Joint::Thorax))), v.stoop_deg);

@@ -7,7 +7,7 @@
 namespace hdtrack {
 namespace {
 
-constexpr double kDeg = M_PI / 180;
+constexpr double kRadPerDeg = M_PI / 180;
 
 // Smooth periodic bump centred at `centre` (fraction of the cycle), in [0, 1].
 double Bump(double phase, double centre, double sharpness) {
@@ -23,10 +23,10 @@ Eigen::Vector3d Down(double angle, double abduction = 0, double side = 0) {
 // Angles of one leg at its own phase (0 = heel strike).
 WalkLegAngles Leg(const GaitParams& g, double phase) {
   WalkLegAngles a;
-  a.hip = (7.5 + g.hip_swing_deg * std::cos(phase)) * kDeg;
-  a.knee = (5 + 12 * Bump(phase, 0.12, 6) + g.knee_swing_deg * Bump(phase, 0.72, 5)) * kDeg;
+  a.hip = (7.5 + g.hip_swing_deg * std::cos(phase)) * kRadPerDeg;
+  a.knee = (5 + 12 * Bump(phase, 0.12, 6) + g.knee_swing_deg * Bump(phase, 0.72, 5)) * kRadPerDeg;
   // Foot angle above horizontal: toe up at heel strike, roll-off at push-off.
-  a.foot = (12 * Bump(phase, 0.0, 8) - 25 * Bump(phase, 0.58, 10)) * kDeg;
+  a.foot = (12 * Bump(phase, 0.0, 8) - 25 * Bump(phase, 0.58, 10)) * kRadPerDeg;
   return a;
 }
 
@@ -41,9 +41,9 @@ Pose WalkPose(const GaitParams& g, double t) {
 
   // Body frame: x forward, y left, z up; the hips 0.02 s below the origin.
   Pose p = Pose::Zero();
-  const double yaw = 4 * kDeg * std::sin(phase);  // pelvis turns with the forward leg
+  const double yaw = 4 * kRadPerDeg * std::sin(phase);  // pelvis turns with the forward leg
   const Eigen::Matrix3d pelvis_turn = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const Eigen::Matrix3d lean = Eigen::AngleAxisd(g.torso_lean_deg * kDeg, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d lean = Eigen::AngleAxisd(g.torso_lean_deg * kRadPerDeg, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const Eigen::Matrix3d shoulder_turn = Eigen::AngleAxisd(-1.5 * yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 
   auto leg = [&](int hip, int knee, int ankle, int toe, double side, double leg_phase) {
@@ -66,11 +66,11 @@ Pose WalkPose(const GaitParams& g, double t) {
 
   auto arm = [&](int shoulder, int elbow, int wrist, double side, double arm_phase) {
     // The arm swings against the same-side leg.
-    const double flex = -g.arm_swing_deg * kDeg * std::cos(arm_phase);
-    const double bend = (g.elbow_bend_deg + 8 * std::cos(arm_phase + M_PI)) * kDeg;
+    const double flex = -g.arm_swing_deg * kRadPerDeg * std::cos(arm_phase);
+    const double bend = (g.elbow_bend_deg + 8 * std::cos(arm_phase + M_PI)) * kRadPerDeg;
     p.col(shoulder) = upper * Eigen::Vector3d(0, side * shoulder_half_width, 0.3 * s);
-    p.col(elbow) = p.col(shoulder) + upper_arm * Down(flex, g.arm_abduction_deg * kDeg, side);
-    p.col(wrist) = p.col(elbow) + forearm * Down(flex + bend, g.arm_abduction_deg * kDeg, side);
+    p.col(elbow) = p.col(shoulder) + upper_arm * Down(flex, g.arm_abduction_deg * kRadPerDeg, side);
+    p.col(wrist) = p.col(elbow) + forearm * Down(flex + bend, g.arm_abduction_deg * kRadPerDeg, side);
   };
   arm(J(Joint::LShoulder), J(Joint::LElbow), J(Joint::LWrist), +1, phase);
   arm(J(Joint::RShoulder), J(Joint::RElbow), J(Joint::RWrist), -1, phase + M_PI);

@@ -17,7 +17,7 @@ namespace {
 constexpr std::array<std::string_view, kNumGaitAngles> kAngleNames = {
     "l_hip_flexion", "l_knee_flexion", "l_ankle_dorsiflexion", "r_hip_flexion",
     "r_knee_flexion", "r_ankle_dorsiflexion", "trunk_lean"};
-constexpr double kDeg = 180 / M_PI;
+constexpr double kDegPerRad = 180 / M_PI;
 
 // The sagittal plane's axes: forward (horizontal, perpendicular to the hip line) and up.
 struct Sagittal {
@@ -60,16 +60,16 @@ GaitAngles ComputeGaitAngles(const Pose& p) {
 
   const Eigen::Vector3d trunk = p.col(J(Joint::Neck)) - HipMidpoint(p);
   const double lean = std::atan2(plane.Forward(trunk), plane.Up(trunk));
-  angles[static_cast<int>(GaitAngle::TrunkLean)] = lean * kDeg;
+  angles[static_cast<int>(GaitAngle::TrunkLean)] = lean * kDegPerRad;
   auto side = [&](Joint hip, Joint knee, Joint ankle, Joint toe, GaitAngle hip_angle) {
     const double thigh = plane.FromDown(p.col(J(knee)) - p.col(J(hip)));
     const double shank = plane.FromDown(p.col(J(ankle)) - p.col(J(knee)));
     const Eigen::Vector3d foot_v = p.col(J(toe)) - p.col(J(ankle));
     const double foot = std::atan2(plane.Up(foot_v), plane.Forward(foot_v));
     const int first = static_cast<int>(hip_angle);
-    angles[first] = std::remainder(thigh + lean, 2 * M_PI) * kDeg;
-    angles[first + 1] = std::remainder(thigh - shank, 2 * M_PI) * kDeg;
-    angles[first + 2] = std::remainder(foot - shank, 2 * M_PI) * kDeg;
+    angles[first] = std::remainder(thigh + lean, 2 * M_PI) * kDegPerRad;
+    angles[first + 1] = std::remainder(thigh - shank, 2 * M_PI) * kDegPerRad;
+    angles[first + 2] = std::remainder(foot - shank, 2 * M_PI) * kDegPerRad;
   };
   side(Joint::LHip, Joint::LKnee, Joint::LAnkle, Joint::LToe, GaitAngle::LHipFlexion);
   side(Joint::RHip, Joint::RKnee, Joint::RAnkle, Joint::RToe, GaitAngle::RHipFlexion);
