@@ -59,6 +59,7 @@ find_package(nlohmann_json 3 REQUIRED)
 set(HDTRACK_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared motion-capture and calibration data")
 
 include(GNUInstallDirs)
+include(cmake/HdtrackBuildSpeed.cmake)  # unity builds, precompiled headers
 # One version, from project(): the binary's --version and the CMake package.
 include(cmake/HdtrackLibrary.cmake)
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/include/hdtrack/core/util/version.h @ONLY)

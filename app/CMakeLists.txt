@@ -24,3 +24,4 @@ add_executable(hdtrack
 target_link_libraries(hdtrack PRIVATE hdtrack_pipeline hdtrack_core hdtrack_segmentation hdtrack_calibration hdtrack_render
   CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(hdtrack PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+hdtrack_build_speed(hdtrack PCH hdtrack_app_pch.h)

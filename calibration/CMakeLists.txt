@@ -13,4 +13,5 @@ add_library(hdtrack_calibration
   src/walk_calibration.cpp
 )
 hdtrack_public_library(hdtrack_calibration calibration)
+hdtrack_build_speed(hdtrack_calibration PCH_FROM hdtrack_core)
 target_link_libraries(hdtrack_calibration PUBLIC hdtrack_core)

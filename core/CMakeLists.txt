@@ -35,6 +35,7 @@ add_library(hdtrack_core
   src/util/atomic_file.cpp
 )
 hdtrack_public_library(hdtrack_core core)
+hdtrack_build_speed(hdtrack_core PCH hdtrack_pch.h)  # the libraries' precompiled header
 target_include_directories(hdtrack_core PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>)  # version.h
 target_include_directories(hdtrack_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)  # util/text_table.h
 target_link_libraries(hdtrack_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})

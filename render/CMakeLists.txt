@@ -16,4 +16,5 @@ add_library(hdtrack_render
   src/board_images.cpp
 )
 hdtrack_public_library(hdtrack_render render)
+hdtrack_build_speed(hdtrack_render PCH_FROM hdtrack_core)
 target_link_libraries(hdtrack_render PUBLIC hdtrack_core PRIVATE PkgConfig::OSMESA Threads::Threads)

@@ -12,6 +12,7 @@ add_library(hdtrack_segmentation
   src/head_foot.cpp
 )
 hdtrack_public_library(hdtrack_segmentation segmentation)
+hdtrack_build_speed(hdtrack_segmentation PCH_FROM hdtrack_core)
 target_link_libraries(hdtrack_segmentation PUBLIC hdtrack_core PRIVATE nlohmann_json::nlohmann_json)
 
 # The classification loop, once per x86-64 level; classify_dispatch.cpp picks at run time.

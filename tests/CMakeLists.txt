@@ -21,6 +21,12 @@ function(hdtrack_add_test_suite name)
     HDTRACK_SHARED_DATA="${HDTRACK_SHARED_DATA}"
     HDTRACK_BINARY="$<TARGET_FILE:hdtrack>")
   add_dependencies(${name} hdtrack)
+  # test_core builds the suites' precompiled header; the others reuse it.
+  if(name STREQUAL "test_core")
+    hdtrack_build_speed(${name} PCH hdtrack_test_pch.h)
+  else()
+    hdtrack_build_speed(${name} PCH_FROM test_core)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
@@ -87,6 +93,7 @@ target_link_libraries(hdtrack_bench PRIVATE hdtrack_core hdtrack_segmentation hd
   benchmark::benchmark Threads::Threads)
 target_include_directories(hdtrack_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(hdtrack_bench PRIVATE HDTRACK_SHARED_DATA="${HDTRACK_SHARED_DATA}")
+hdtrack_build_speed(hdtrack_bench PCH_FROM hdtrack_core)
 
 hdtrack_add_test_suite(test_seg
   segmentation/test_seg.cpp
@@ -113,6 +120,8 @@ target_link_libraries(hdtrack_annotation_eval PUBLIC hdtrack_core ${OpenCV_LIBS}
 target_include_directories(hdtrack_annotation_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools ${OpenCV_INCLUDE_DIRS})
 add_executable(hdtrack_annotate tools/annotate.cpp)
 target_link_libraries(hdtrack_annotate PRIVATE hdtrack_annotation_eval CLI11::CLI11)
+hdtrack_build_speed(hdtrack_annotation_eval PCH_FROM hdtrack_core)
+hdtrack_build_speed(hdtrack_annotate PCH_FROM hdtrack_core)
 
 hdtrack_add_test_suite(test_real_clip
   app/test_real_clip.cpp

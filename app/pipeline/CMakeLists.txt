@@ -7,5 +7,6 @@ add_library(hdtrack_pipeline
   src/track_outputs.cpp
 )
 hdtrack_public_library(hdtrack_pipeline pipeline)
+hdtrack_build_speed(hdtrack_pipeline PCH_FROM hdtrack_core)
 target_link_libraries(hdtrack_pipeline PUBLIC hdtrack_core hdtrack_segmentation hdtrack_render
   PRIVATE nlohmann_json::nlohmann_json)
