@@ -5,6 +5,7 @@ add_library(hdtrack_pipeline
   src/track_session.cpp
   src/frame_observer.cpp
   src/track_outputs.cpp
+  src/shape_file.cpp
 )
 hdtrack_public_library(hdtrack_pipeline pipeline)
 hdtrack_build_speed(hdtrack_pipeline PCH_FROM hdtrack_core)

@@ -39,17 +39,20 @@ long SadBytes(const uint8_t* a, const uint8_t* b, int n) {
   return total;
 }
 
-long CountZeroMismatch(const uint8_t* a, const uint8_t* b, int n) {
-  const __m128i zero = _mm_setzero_si128();
+long CountMismatch(const uint8_t* figure, const uint8_t* foreground, int n) {
+  const __m128i zero = _mm_setzero_si128(), sure = _mm_set1_epi8(static_cast<char>(255));
   __m128i sum = zero;
   int i = 0;
   for (; i + 16 <= n; i += 16) {
-    const __m128i za = _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a + i)), zero);
-    const __m128i zb = _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b + i)), zero);
-    sum = _mm_add_epi64(sum, _mm_sad_epu8(_mm_xor_si128(za, zb), zero));  // 255 per mismatch
+    const __m128i f = _mm_loadu_si128(reinterpret_cast<const __m128i*>(foreground + i));
+    const __m128i outside = _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(figure + i)), zero);
+    const __m128i background = _mm_cmpeq_epi8(f, zero), foreground_sure = _mm_cmpeq_epi8(f, sure);
+    // figure over background, or sure foreground outside the figure: 255 per mismatch
+    const __m128i mismatch = _mm_or_si128(_mm_andnot_si128(outside, background), _mm_and_si128(outside, foreground_sure));
+    sum = _mm_add_epi64(sum, _mm_sad_epu8(mismatch, zero));
   }
   long total = (_mm_cvtsi128_si64(sum) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(sum, sum))) / 255;
-  for (; i < n; ++i) total += (a[i] == 0) != (b[i] == 0);
+  for (; i < n; ++i) total += figure[i] == 0 ? foreground[i] == 255 : foreground[i] == 0;
   return total;
 }
 
@@ -121,11 +124,14 @@ void ScoringWorker::ScoreBlocks(const ScoringSetup& setup, const ScoringBatch& b
   const bool star = setup.projector.Distorted();
   const bool colour = setup.colour_weight > 0 && batch.chroma != nullptr;
   Pose pose;
+  BodyShape shape = setup.shape;
+  shape.widths = batch.widths;
   for (int begin = batch.next->fetch_add(block); begin < batch.count; begin = batch.next->fetch_add(block)) {
     const int count = std::min(block, batch.count - begin);
     for (int k = 0; k < count; ++k) {
       pose = Eigen::Map<const Pose>(batch.poses + static_cast<size_t>(begin + k) * kPoseDoubles);
-      BuildBody(pose, setup.shape, s.bodies[k]);
+      if (batch.candidate_widths) shape.widths = batch.candidate_widths[begin + k];
+      BuildBody(pose, shape, s.bodies[k]);
       s.outlines[k].Clear();
       setup.projector.Project(s.bodies[k], s.outlines[k]);
       s.outline_ptrs[k] = &s.outlines[k];
@@ -136,7 +142,7 @@ void ScoringWorker::ScoreBlocks(const ScoringSetup& setup, const ScoringBatch& b
       long mismatched = 0;
       for (int r = 0; r < setup.height; ++r) {
         s.label_rows[r] = s.renderer.TileRow(k, r);
-        mismatched += CountZeroMismatch(s.label_rows[r], batch.foreground + static_cast<size_t>(r) * setup.width,
+        mismatched += CountMismatch(s.label_rows[r], batch.foreground + static_cast<size_t>(r) * setup.width,
                                         setup.width);
       }
       double cost = static_cast<double>(mismatched);
@@ -296,6 +302,8 @@ struct ProcessWorkers::Shared {
   int count = 0;             // candidates in this round trip
   int block = 1;             // candidates per hand-out
   ColourBox box;             // the frame's foreground box (colour term)
+  WidthScales widths;        // the person's widths
+  int candidate_widths = 0;  // 1: one width per candidate in the widths array instead
   std::atomic<int> stop{0};
   std::atomic<int> failed{0};
   char error[512] = {};
@@ -317,7 +325,8 @@ ProcessWorkers::ProcessWorkers(int count, const ScoringSetup& setup) : setup_(se
   const size_t chroma = RoundUp(2 * static_cast<size_t>(setup.width) * setup.height);
   const size_t poses = RoundUp(sizeof(double) * kPoseDoubles * capacity_);
   const size_t costs = RoundUp(sizeof(double) * capacity_);
-  mapping_bytes_ = control + foreground + chroma + poses + costs;
+  const size_t widths = RoundUp(sizeof(WidthScales) * capacity_);
+  mapping_bytes_ = control + foreground + chroma + poses + costs + widths;
   void* memory = mmap(nullptr, mapping_bytes_, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
   if (memory == MAP_FAILED) throw Error(std::string("SilhouetteScorer: cannot map shared memory: ") + std::strerror(errno));
   auto* base = static_cast<uint8_t*>(memory);
@@ -326,6 +335,7 @@ ProcessWorkers::ProcessWorkers(int count, const ScoringSetup& setup) : setup_(se
   chroma_ = foreground_ + foreground;
   poses_ = reinterpret_cast<double*>(chroma_ + chroma);
   costs_ = reinterpret_cast<double*>(chroma_ + chroma + poses);
+  widths_ = new (chroma_ + chroma + poses + costs) WidthScales[capacity_];
   shared_->parent = getpid();
   try {
     bool semaphores = sem_init(&shared_->done, /*pshared=*/1, 0) == 0;
@@ -388,7 +398,8 @@ void ProcessWorkers::ChildMain(int index) {
     if (worker) {
       try {
         worker->ScoreBlocks(setup_, ScoringBatch{poses_, shared_->count, costs_, foreground_, chroma_, shared_->box,
-                                                 &shared_->next, shared_->block});
+                                                 &shared_->next, shared_->block, shared_->widths,
+                                                 shared_->candidate_widths ? widths_ : nullptr});
       } catch (const std::exception& e) {
         shared_->Fail(e.what());
       } catch (...) {
@@ -447,13 +458,17 @@ double ProcessWorkers::CpuSeconds() const {
   return total;
 }
 
-void ProcessWorkers::Score(std::span<const Pose> candidates, std::span<double> costs, const ColourBox& box) {
+void ProcessWorkers::Score(std::span<const Pose> candidates, std::span<double> costs, const ColourBox& box,
+                           const WidthScales& widths, std::span<const WidthScales> candidate_widths) {
   if (broken_) throw Error("SilhouetteScorer: a worker process has ended; the scorer cannot score any more");
   for (size_t offset = 0; offset < candidates.size(); offset += capacity_) {
     const int count = static_cast<int>(std::min<size_t>(capacity_, candidates.size() - offset));
     std::memcpy(poses_, candidates[offset].data(), sizeof(double) * kPoseDoubles * count);
     shared_->count = count;
     shared_->box = box;
+    shared_->widths = widths;
+    shared_->candidate_widths = candidate_widths.empty() ? 0 : 1;
+    if (!candidate_widths.empty()) std::copy_n(candidate_widths.begin() + offset, count, widths_);
     shared_->block = BlockSize(count, Count(), setup_.tiles_x * setup_.tiles_y);
     shared_->next.store(0);
     for (size_t i = 0; i < children_.size(); ++i) sem_post(&shared_->start[i]);  // (a release barrier)

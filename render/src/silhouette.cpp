@@ -135,11 +135,27 @@ struct SilhouetteScorer::Impl {
   cv::Mat foreground;
   cv::Mat chroma;  // CV_8UC2, scoring size
   cv::Mat small_colour;
+  cv::Mat sure_full, sure_small;  // SetForeground with uncertain pixels
   ColourBox box;   // the foreground's bounding box
   bool have_colour = false;  // SetColour called since the last SetForeground
   std::unique_ptr<ProcessWorkers> processes;
   std::unique_ptr<ThreadWorkers> threads;
   std::atomic<int> next{0};
+  std::vector<cv::Mat> kept;  // observations kept for the shape estimate, by slot
+  cv::Mat current;            // the current foreground while a kept one is scored
+
+  void Run(std::span<const Pose> candidates, std::span<double> costs, const ColourBox& box,
+           std::span<const WidthScales> candidate_widths) {
+    if (processes) {
+      processes->Score(candidates, costs, box, setup.shape.widths, candidate_widths);
+      return;
+    }
+    next.store(0);
+    const int count = static_cast<int>(candidates.size());
+    threads->Run(ScoringBatch{candidates.data()->data(), count, costs.data(), foreground.data, chroma.data, box, &next,
+                              BlockSize(count, threads->Count(), setup.tiles_x * setup.tiles_y), setup.shape.widths,
+                              candidate_widths.empty() ? nullptr : candidate_widths.data()});
+  }
 };
 
 SilhouetteScorer::SilhouetteScorer(const Camera& camera, const BodyShape& shape, int width, int height, int threads)
@@ -155,15 +171,33 @@ SilhouetteScorer::SilhouetteScorer(const Camera& camera, const BodyShape& shape,
 
 SilhouetteScorer::~SilhouetteScorer() = default;
 
-void SilhouetteScorer::SetForeground(const cv::Mat& mask) {
+void SilhouetteScorer::SetForeground(const cv::Mat& mask, const cv::Mat& uncertain) {
   Impl& m = *impl_;
   const uint8_t* buffer = m.foreground.data;
-  if (mask.type() != CV_8UC1 || mask.cols != m.camera_width || mask.rows != m.camera_height)
-    throw Error("SilhouetteScorer::SetForeground: expected a CV_8U mask of the camera's size " +
-                std::to_string(m.camera_width) + "x" + std::to_string(m.camera_height) + ", got " +
-                std::to_string(mask.cols) + "x" + std::to_string(mask.rows) + " with " +
-                std::to_string(mask.channels()) + " channel(s)");
+  const auto expect = [&](const cv::Mat& image, const char* what) {
+    if (image.type() != CV_8UC1 || image.cols != m.camera_width || image.rows != m.camera_height)
+      throw Error(std::string("SilhouetteScorer::SetForeground: expected ") + what +
+                  " of the camera's size " + std::to_string(m.camera_width) + "x" + std::to_string(m.camera_height) +
+                  ", got " + std::to_string(image.cols) + "x" + std::to_string(image.rows) + " with " +
+                  std::to_string(image.channels()) + " channel(s)");
+  };
+  expect(mask, "a CV_8U mask");
   DownsampleMask(mask, m.setup.width, m.setup.height, m.foreground);
+  if (!uncertain.empty()) {
+    expect(uncertain, "an uncertain-pixel CV_8U mask");
+    if (cv::countNonZero(uncertain) > 0) {
+      // Scoring pixels at least half of whose footprint is sure foreground stay 255; the rest
+      // of the foreground becomes uncertain (128), which costs nothing either way.
+      cv::bitwise_and(mask, ~uncertain, m.sure_full);
+      DownsampleMask(m.sure_full, m.setup.width, m.setup.height, m.sure_small);
+      for (int r = 0; r < m.foreground.rows; ++r) {
+        uint8_t* fg = m.foreground.ptr<uint8_t>(r);
+        const uint8_t* sure = m.sure_small.ptr<uint8_t>(r);
+        for (int x = 0; x < m.foreground.cols; ++x)
+          if (fg[x] != 0 && sure[x] == 0) fg[x] = kUncertainForeground;
+      }
+    }
+  }
   if (m.foreground.data != buffer) throw Error("SilhouetteScorer: the foreground buffer moved");  // (cannot happen)
   const cv::Rect r = cv::boundingRect(m.foreground);
   m.box = ColourBox{r.x, r.y, r.x + r.width, r.y + r.height};
@@ -199,15 +233,38 @@ void SilhouetteScorer::Score(std::span<const Pose> candidates, std::span<double>
                 std::to_string(costs.size()) + " costs");
   if (candidates.empty()) return;
   Impl& m = *impl_;
-  const ColourBox box = m.have_colour ? m.box : ColourBox{};
-  if (m.processes) {
-    m.processes->Score(candidates, costs, box);
-    return;
+  m.Run(candidates, costs, m.have_colour ? m.box : ColourBox{}, {});
+}
+
+void SilhouetteScorer::SetWidthScales(const WidthScales& widths) { impl_->setup.shape.widths = widths; }
+
+void SilhouetteScorer::KeepObservation(int slot) {
+  Impl& m = *impl_;
+  if (slot < 0) throw Error("SilhouetteScorer::KeepObservation: slot " + std::to_string(slot) + " is negative");
+  if (static_cast<size_t>(slot) >= m.kept.size()) m.kept.resize(slot + 1);
+  m.foreground.copyTo(m.kept[slot]);
+}
+
+void SilhouetteScorer::ScoreKept(int slot, std::span<const Pose> candidates, std::span<const WidthScales> widths,
+                                 std::span<double> costs) {
+  Impl& m = *impl_;
+  if (slot < 0 || static_cast<size_t>(slot) >= m.kept.size() || m.kept[slot].empty())
+    throw Error("SilhouetteScorer::ScoreKept: no observation kept in slot " + std::to_string(slot));
+  if (costs.size() != candidates.size() || widths.size() != candidates.size())
+    throw Error("SilhouetteScorer::ScoreKept: " + std::to_string(candidates.size()) + " candidates, " +
+                std::to_string(widths.size()) + " widths and " + std::to_string(costs.size()) + " costs");
+  if (candidates.empty()) return;
+  const uint8_t* buffer = m.foreground.data;
+  m.foreground.copyTo(m.current);
+  m.kept[slot].copyTo(m.foreground);  // (into the buffer the workers read: same size and type)
+  if (m.foreground.data != buffer) throw Error("SilhouetteScorer: the foreground buffer moved");  // (cannot happen)
+  try {
+    m.Run(candidates, costs, ColourBox{}, widths);
+  } catch (...) {
+    m.current.copyTo(m.foreground);
+    throw;
   }
-  m.next.store(0);
-  const int count = static_cast<int>(candidates.size());
-  m.threads->Run(ScoringBatch{candidates.data()->data(), count, costs.data(), m.foreground.data, m.chroma.data, box, &m.next,
-                              BlockSize(count, m.threads->Count(), m.setup.tiles_x * m.setup.tiles_y)});
+  m.current.copyTo(m.foreground);
 }
 
 const cv::Mat& SilhouetteScorer::ScoringForeground() const { return impl_->foreground; }

@@ -43,6 +43,16 @@ class SilhouetteObserver::CoarseToFine : public PoseScorer {
   CoarseToFine(PoseScorer& fine, PoseScorer& root) : fine_(fine), root_(root) {}
   void Score(std::span<const Pose> candidates, std::span<double> costs) override { fine_.Score(candidates, costs); }
   PoseScorer& RootScorer() override { return root_; }
+  bool ScoresShape() const override { return fine_.ScoresShape(); }
+  void SetWidthScales(const WidthScales& widths) override {
+    fine_.SetWidthScales(widths);
+    root_.SetWidthScales(widths);
+  }
+  void KeepObservation(int slot) override { fine_.KeepObservation(slot); }
+  void ScoreKept(int slot, std::span<const Pose> candidates, std::span<const WidthScales> widths,
+                 std::span<double> costs) override {
+    fine_.ScoreKept(slot, candidates, widths, costs);
+  }
 
  private:
   PoseScorer& fine_;
@@ -115,10 +125,10 @@ FrameObservation SilhouetteObserver::Observe(const FrameInput& frame, const Trac
     observation.origin_mm = cue->origin_mm;
     if (std::isfinite(cue->apparent_stature_mm)) observation.stature_mm = cue->apparent_stature_mm;
   }
-  scorer_->SetForeground(segmented.foreground);
+  scorer_->SetForeground(segmented.foreground, segmented.uncertain);
   scorer_->SetColour(frame.image);  // (nothing but the checks with colour_weight 0)
   if (root_scorer_) {
-    root_scorer_->SetForeground(segmented.foreground);
+    root_scorer_->SetForeground(segmented.foreground, segmented.uncertain);
     root_scorer_->SetColour(frame.image);
   }
   observation.cost_scale = std::max(1, cv::countNonZero(scorer_->ScoringForeground()));
