@@ -173,9 +173,9 @@ TEST_F(CameraFile, NotYamlIsNamed) {
   ExpectRefused([&] { LoadCamera(path_); }, {path_ + ": not a readable OpenCV YAML camera file"});
   // Found by fuzz_camera: text after the document marker on its line kept OpenCV 4.6's parser
   // busy without end (this input, reduced from the fuzzer's, hung for over a minute).
-  WriteText(path_, "%YAML:1.0\n---h: 0\nicv-\n");
+  test::WriteFile(path_, "%YAML:1.0\n---h: 0\nicv-\n");
   ExpectRefused([&] { LoadCamera(path_); }, {path_ + ": not a readable OpenCV YAML camera file: line 2: '---'"});
-  WriteText(path_, "%YAML:1.0\n---\nimage_width: 640\n...x\n");
+  test::WriteFile(path_, "%YAML:1.0\n---\nimage_width: 640\n...x\n");
   ExpectRefused([&] { LoadCamera(path_); }, {path_, "line 4: '...'"});
 }
 
