@@ -6,8 +6,9 @@
 # binary as a child process, and a test expecting it to fail would not tell a report
 # from an error exit: ASan's and LeakSanitizer's reports are therefore also written to
 # files under build/asan/sanitizer-reports/ (log_path), and the pass fails when any is
-# there. (g++ 12's UBSan, linked with ASan, ignores log_path: a UBSan report in such a
-# child shows only as its exit code 1.)
+# there. g++ 12's UBSan, linked with ASan, ignores log_path and prints to the child's
+# stderr; every report exits 97 instead (exitcode), which tests/test_support.h RunChild
+# turns into a test failure quoting the child's log.
 # The suites: test_core, test_calib, test_readers, test_seg (the readers, the models,
 # core's numerical code, calibration, segmentation). Left out: test_app and
 # test_render, whose end-to-end train/track/synth runs spend most of their time in
@@ -20,8 +21,10 @@ cmake --preset asan
 cmake --build --preset asan --target "${suites[@]}"
 reports="$PWD/build/asan/sanitizer-reports"
 rm -rf "$reports" && mkdir -p "$reports"
-export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
-export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:log_path=$reports/asan"
+# exitcode 97 (tests/test_support.h kSanitizerReportExit): a child's report fails the test that
+# ran it, with the child's log quoted, even where the test expects the child to fail.
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan:exitcode=97"
+export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:log_path=$reports/asan:exitcode=97"
 # OpenCV's gphoto2 back-end, probed when a file fails to open with CAP_ANY (tests of
 # unreadable videos), leaks in libgphoto2's USB port module while autodetecting
 # cameras; its frames have no frame pointers, so LeakSanitizer's fast unwinder stops at

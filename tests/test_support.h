@@ -60,11 +60,31 @@ inline void WriteFile(const std::filesystem::path& path, const std::string& text
 
 // Runs the hdtrack binary with arguments (shell syntax); returns the exit code.
 // Output goes to `log` when given.
+// The exit code scripts/sanitize.sh gives a sanitizer report (UBSAN_OPTIONS / ASAN_OPTIONS
+// exitcode): g++ 12's UBSan, linked with ASan, ignores log_path and prints to the child's
+// stderr only, and a test expecting the child to fail would take the report for the failure.
+inline constexpr int kSanitizerReportExit = 97;
+
+// Runs a shell command and returns its exit code (-1 when it did not exit); a sanitizer
+// report's exit code fails the test, quoting the end of `log` (where the report went).
+inline int RunChild(const std::string& cmd, const std::string& log = "") {
+  const int status = std::system((log.empty() ? cmd : cmd + " > '" + log + "' 2>&1").c_str());
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == kSanitizerReportExit) {
+    std::string text;
+    if (!log.empty()) {
+      std::ifstream in(log, std::ios::binary);
+      text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      if (text.size() > 4000) text = "..." + text.substr(text.size() - 4000);
+    }
+    ADD_FAILURE() << "a sanitizer report (exit " << kSanitizerReportExit << ") from: " << cmd
+                  << (log.empty() ? std::string(" (its stderr above)") : "\n" + text);
+  }
+  return code;
+}
+
 inline int RunHdtrack(const std::string& args, const std::string& log = "") {
-  std::string cmd = std::string(HDTRACK_BINARY) + " " + args;
-  if (!log.empty()) cmd += " > '" + log + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return RunChild(std::string(HDTRACK_BINARY) + " " + args, log);
 }
 
 }  // namespace hdtrack::test

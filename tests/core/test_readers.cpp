@@ -1,6 +1,7 @@
 // Bad input for every reader: each case is refused with hdtrack::Error naming the
 // file, the line or key, and what was expected (never another exception or a crash).
 #include <gtest/gtest.h>
+#include <gtest/gtest-spi.h>
 
 #include <fstream>
 #include <functional>
@@ -177,6 +178,17 @@ TEST_F(CameraFile, NotYamlIsNamed) {
   ExpectRefused([&] { LoadCamera(path_); }, {path_ + ": not a readable OpenCV YAML camera file: line 2: '---'"});
   test::WriteFile(path_, "%YAML:1.0\n---\nimage_width: 640\n...x\n");
   ExpectRefused([&] { LoadCamera(path_); }, {path_, "line 4: '...'"});
+}
+
+// A child's sanitizer report (scripts/sanitize.sh gives it exit code 97) fails the test even
+// where the test expects the child to fail, and quotes the child's log; other codes pass through.
+TEST(SanitizerReports, AChildsReportFailsTheTestWithItsLog) {
+  static test::TempDir dir;
+  static const std::string log = (dir.path() / "child.txt").string();
+  EXPECT_NONFATAL_FAILURE(test::RunChild("sh -c 'echo runtime error: overflow >&2; exit 97'", log),
+                          "runtime error: overflow");
+  EXPECT_EQ(test::RunChild("sh -c 'exit 1'", log), 1);
+  EXPECT_EQ(test::RunChild("true"), 0);
 }
 
 // Through the command: a bad camera file is an error (exit 1), never an internal error (exit 2).
